@@ -1,0 +1,142 @@
+"""The non-learning baseline map (paper §3.1, Fig. 3).
+
+Every start (α, k) of the grid is run as a single episode with fixed
+parameters; a start is stable if that episode reaches the time limit. The
+paper reports 60 of 1600 stable (3.75%).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .grid import Grid
+from .integrators import DEFAULT_INTEGRATOR, EULER, check_integrator
+from .kernels.euler import euler_batch
+from .kernels.layout import N_OUT, O_DISTANCE, O_STEPS
+from .params import SLIPParams
+from .provenance import provenance
+from .status import EpisodeEnd
+
+
+@dataclass(frozen=True)
+class BaselineMap:
+    """Stable/unstable map and distances over a grid (rows α, columns k).
+
+    Attributes
+    ----------
+    grid : Grid
+    stable : numpy.ndarray of bool, shape grid.shape
+    distance : numpy.ndarray of float, shape grid.shape — D of each episode, m
+    steps : numpy.ndarray of int, shape grid.shape — integration steps taken
+    integrator : str
+    params : SLIPParams
+    metadata : dict — provenance (package version, date, ...)
+    """
+
+    grid: Grid
+    stable: np.ndarray
+    distance: np.ndarray
+    steps: np.ndarray
+    integrator: str
+    params: SLIPParams
+    metadata: dict = field(default_factory=dict)
+
+    @property
+    def stable_count(self) -> int:
+        """Number of stable starts."""
+        return int(self.stable.sum())
+
+    @property
+    def success_rate(self) -> float:
+        """Percentage of stable starts (§2.2 "success rate")."""
+        return 100.0 * self.stable_count / self.grid.size
+
+    def summary(self) -> dict:
+        """JSON-ready form with stable keys (maps as nested lists, rows α)."""
+        return {
+            "stable_count": self.stable_count,
+            "total": self.grid.size,
+            "success_rate": self.success_rate,
+            "alpha_deg": self.grid.alpha_deg.tolist(),
+            "stiffness": self.grid.stiffness.tolist(),
+            "stable": self.stable.tolist(),
+            "distance": self.distance.tolist(),
+            "integrator": self.integrator,
+            "params": self.params.to_dict(),
+            "grid": self.grid.to_dict(),
+            "metadata": self.metadata,
+        }
+
+
+def baseline_map(grid: Grid | None = None, params: SLIPParams | None = None,
+                 integrator: str = DEFAULT_INTEGRATOR, progress: bool = False) -> BaselineMap:
+    """Run one fixed-parameter episode at every start of ``grid`` (§3.1, Fig. 3)."""
+    grid = Grid() if grid is None else grid
+    params = SLIPParams() if params is None else params
+    integrator = check_integrator(integrator)
+    alpha, k = grid.pairs()
+    status = np.empty(grid.size, dtype=np.int64)
+    out = np.empty((grid.size, N_OUT))
+    p = params.as_array()
+    if integrator == EULER:
+        euler_batch(alpha, k, p, params.n_steps, status, out)
+    else:
+        from tqdm import tqdm
+
+        from .kernels.exact import exact_episode
+
+        for i in tqdm(range(grid.size), desc="baseline (exact)", unit="episode",
+                      disable=not progress, leave=False):
+            status[i] = exact_episode(alpha[i], k[i], p, out[i]).status
+    return BaselineMap(
+        grid=grid,
+        stable=(status == int(EpisodeEnd.TIME)).reshape(grid.shape),
+        distance=out[:, O_DISTANCE].reshape(grid.shape),
+        steps=out[:, O_STEPS].astype(np.int64).reshape(grid.shape),
+        integrator=integrator,
+        params=params,
+        metadata=provenance(params=params, grid=grid, integrator=integrator),
+    )
+
+
+BASELINE_TABLE = "baseline.parquet"
+"""File name of the stored baseline table inside an output directory."""
+
+
+def save_baseline(bmap: BaselineMap, out_dir) -> Path:
+    """Store ``bmap`` as ``baseline.parquet`` in ``out_dir`` (one row per start, metadata in the schema).
+
+    Columns: alpha_deg (°), stiffness (N/m), stable (bool), distance (m), steps.
+    """
+    from .store import write_table
+
+    alpha, k = bmap.grid.pairs()
+    meta = dict(bmap.metadata, grid=bmap.grid.to_dict(), params=bmap.params.to_dict(),
+                integrator=bmap.integrator)
+    return write_table(Path(out_dir) / BASELINE_TABLE, {
+        "alpha_deg": alpha, "stiffness": k, "stable": bmap.stable.ravel(),
+        "distance": bmap.distance.ravel(), "steps": bmap.steps.ravel(),
+    }, metadata=meta)
+
+
+def load_baseline(path) -> BaselineMap:
+    """Read a map stored by :func:`save_baseline` (a directory or the table file itself)."""
+    from .store import read_table
+
+    path = Path(path)
+    if path.is_dir():
+        path = path / BASELINE_TABLE
+    cols, meta = read_table(path)
+    grid = Grid(**meta["grid"])
+    return BaselineMap(
+        grid=grid,
+        stable=cols["stable"].astype(bool).reshape(grid.shape),
+        distance=cols["distance"].reshape(grid.shape),
+        steps=cols["steps"].reshape(grid.shape),
+        integrator=meta["integrator"],
+        params=SLIPParams(**meta["params"]),
+        metadata=meta,
+    )

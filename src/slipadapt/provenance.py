@@ -1,0 +1,31 @@
+"""Metadata attached to every stored result: what made it, with what, and when."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import platform
+from importlib import metadata as _md
+
+
+def package_version() -> str:
+    """Installed version of slipadapt ("unknown" when run from a bare checkout)."""
+    try:
+        return _md.version("slipadapt")
+    except _md.PackageNotFoundError:
+        return "unknown"
+
+
+def provenance(**parts) -> dict:
+    """Provenance record: package version, UTC time, Python, machine, plus ``parts``.
+
+    Objects with a ``to_dict`` method are stored as their dicts.
+    """
+    record = {
+        "slipadapt_version": package_version(),
+        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+    }
+    for key, value in parts.items():
+        record[key] = value.to_dict() if hasattr(value, "to_dict") else value
+    return record
