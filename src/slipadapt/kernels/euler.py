@@ -31,6 +31,9 @@ from .layout import (
 DEG = math.pi / 180.0
 """Degrees to radians, written as Python's math.radians does it."""
 
+BATCH_CHUNK = 8
+"""Episodes handed to a thread at a time by the parallel batch."""
+
 _TIME = int(EpisodeEnd.TIME)
 _FALL = int(EpisodeEnd.FALL)
 
@@ -152,6 +155,11 @@ def _record(traj, row, t, x, y, vx, vy, stance):
 
 
 @nb.njit(cache=True, parallel=True)
+def _euler_batch(alpha_deg, stiffness, p, n_steps, status, out):
+    for i in nb.prange(alpha_deg.shape[0]):
+        status[i] = euler_episode(alpha_deg[i], stiffness[i], p, n_steps, out[i])
+
+
 def euler_batch(alpha_deg, stiffness, p, n_steps, status, out):
     """Run independent episodes ``alpha_deg[i], stiffness[i]`` in parallel.
 
@@ -159,5 +167,8 @@ def euler_batch(alpha_deg, stiffness, p, n_steps, status, out):
     ``out`` (float64, shape (n, N_OUT)) the records. Each episode writes only
     its own row, so the result does not depend on the number of threads.
     """
-    for i in nb.prange(alpha_deg.shape[0]):
-        status[i] = euler_episode(alpha_deg[i], stiffness[i], p, n_steps, out[i])
+    # Episode costs differ by 100x (a fall after 0.3 s vs. 10 s of running) and
+    # the grid is α-major, so static halves would give one thread all the
+    # stable starts: hand out small chunks instead (benchmarks/test_bench_episode.py).
+    with nb.parallel_chunksize(BATCH_CHUNK):
+        _euler_batch(alpha_deg, stiffness, p, n_steps, status, out)
