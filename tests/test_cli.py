@@ -58,6 +58,21 @@ def test_baseline_json_is_the_paper_number():
     assert len(d["distance"]) == 40 and d["integrator"] == "euler"
 
 
+def test_baseline_exact_integrator_is_recorded():
+    r = run("baseline", "--integrator", "exact", "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["integrator"] == "exact" and d["total"] == 1600
+    assert 50 <= d["stable_count"] <= 70  # same J region as Euler's 60, edges differ
+
+
+def test_episode_exact_conserves_energy():
+    r = run("episode", "--alpha", "68", "--stiffness", "20000", "--integrator", "exact", "--json")
+    d = json.loads(r.stdout)
+    assert d["integrator"] == "exact" and d["stable"] is True
+    assert abs(d["energy_change"]) < 1e-8
+
+
 def test_baseline_out_writes_table_and_figure(tmp_path):
     out = tmp_path / "res"
     r = run("baseline", "--out", str(out), "--n-alpha", "8", "--n-stiffness", "6")

@@ -72,7 +72,7 @@ class BaselineMap:
 
 
 def baseline_map(grid: Grid | None = None, params: SLIPParams | None = None,
-                 integrator: str = DEFAULT_INTEGRATOR, progress: bool = False) -> BaselineMap:
+                 integrator: str = DEFAULT_INTEGRATOR) -> BaselineMap:
     """Run one fixed-parameter episode at every start of ``grid`` (§3.1, Fig. 3)."""
     grid = Grid() if grid is None else grid
     params = SLIPParams() if params is None else params
@@ -84,12 +84,9 @@ def baseline_map(grid: Grid | None = None, params: SLIPParams | None = None,
     if integrator == EULER:
         euler_batch(alpha, k, p, params.n_steps, status, out)
     else:
-        from tqdm import tqdm
-
         from .kernels.exact import exact_episode
 
-        for i in tqdm(range(grid.size), desc="baseline (exact)", unit="episode",
-                      disable=not progress, leave=False):
+        for i in range(grid.size):
             status[i] = exact_episode(alpha[i], k[i], p, out[i]).status
     return BaselineMap(
         grid=grid,

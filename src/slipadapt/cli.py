@@ -121,7 +121,7 @@ def baseline(integrator, out, as_json, **kw):
 
     grid, params = _grid(kw), _params(kw)
     t0 = time.perf_counter()
-    bmap = baseline_map(grid, params, integrator=integrator, progress=not as_json)
+    bmap = baseline_map(grid, params, integrator=integrator)
     seconds = time.perf_counter() - t0
     if out is not None:
         from .figures import plot_baseline, save_figure
