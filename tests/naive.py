@@ -20,6 +20,7 @@ class NaiveEpisode:
     y: float
     vx: float
     vy: float
+    path: float
 
 
 def leg_length(dx, dy):
@@ -35,6 +36,7 @@ def naive_euler_episode(alpha_deg, k, m=80.0, l0=1.0, g=9.81, dt=0.001, n_steps=
     in_stance = False
     foot = None
     touchdowns = 0
+    path = 0.0  # horizontal path length: sum of |Δx| over the steps
     for step in range(1, n_steps + 1):
         # acceleration from the old state
         if in_stance:
@@ -45,10 +47,11 @@ def naive_euler_episode(alpha_deg, k, m=80.0, l0=1.0, g=9.81, dt=0.001, n_steps=
             ax, ay = 0.0, -g
         # forward Euler: positions and velocities from the old state
         previous_y = y
+        path += abs(dt * vx)
         x, y, vx, vy = x + dt * vx, y + dt * vy, vx + dt * ax, vy + dt * ay
         # phase checks on the new state
         if y < 0.0:
-            return NaiveEpisode(True, x, step, touchdowns, x, y, vx, vy)
+            return NaiveEpisode(True, x, step, touchdowns, x, y, vx, vy, path)
         if in_stance:
             if leg_length(x - foot, y) >= l0:
                 in_stance = False
@@ -56,4 +59,4 @@ def naive_euler_episode(alpha_deg, k, m=80.0, l0=1.0, g=9.81, dt=0.001, n_steps=
             in_stance = True
             touchdowns += 1
             foot = x + l0 * math.cos(alpha)
-    return NaiveEpisode(False, x, n_steps, touchdowns, x, y, vx, vy)
+    return NaiveEpisode(False, x, n_steps, touchdowns, x, y, vx, vy, path)

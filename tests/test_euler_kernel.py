@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from naive import naive_euler_episode
 from slipadapt.kernels.euler import euler_batch, euler_episode, euler_trajectory
 from slipadapt.kernels.layout import (
-    N_OUT, N_TRAJ, O_DISTANCE, O_STANCE_PHASES, O_STEPS, O_VX, O_VY, O_X, O_Y, T_PHASE, T_VY, T_X, T_Y,
+    N_OUT, N_TRAJ, O_DISTANCE, O_PATH, O_STANCE_PHASES, O_STEPS, O_VX, O_VY, O_X, O_Y, T_PHASE, T_VY, T_X, T_Y,
 )
 from slipadapt.params import SLIPParams
 from slipadapt.status import EpisodeEnd
@@ -33,6 +33,7 @@ def assert_same(alpha, k, params=P):
     # bit for bit: == on floats, not approx
     assert (out[O_X], out[O_Y], out[O_VX], out[O_VY]) == (ref.x, ref.y, ref.vx, ref.vy)
     assert out[O_DISTANCE] == ref.distance
+    assert out[O_PATH] == ref.path
 
 
 @settings(max_examples=60, deadline=None)

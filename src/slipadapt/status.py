@@ -38,3 +38,32 @@ PHASE_FLIGHT = 0
 """Phase code of a ballistic flight phase in trajectories."""
 PHASE_STANCE = 1
 """Phase code of a stance phase (foot on the ground) in trajectories."""
+
+
+class LifetimeEnd(IntEnum):
+    """How a lifetime of up to 100 episodes ended (paper §2.1–2.2)."""
+
+    SUCCESS = 0
+    """Stable locomotion was reached (see the interpretation's success criterion)."""
+    EXHAUSTED = 1
+    """All episodes were used without reaching stable locomotion."""
+    UNSUITABLE = 2
+    """A parameter left its range (α < 20° or > 90°, k ≤ 0, or non-finite): "the
+    learning process is terminated … and the rule set is determined unsuitable"."""
+
+    @property
+    def label(self) -> str:
+        """Short machine-readable label."""
+        return self.name.lower()
+
+    @property
+    def message(self) -> str:
+        """One sentence for people."""
+        return _LIFETIME_MESSAGES[self]
+
+
+_LIFETIME_MESSAGES = {
+    LifetimeEnd.SUCCESS: "reached stable locomotion",
+    LifetimeEnd.EXHAUSTED: "used every episode without reaching stable locomotion",
+    LifetimeEnd.UNSUITABLE: "a parameter left its allowed range; the lifetime was terminated",
+}

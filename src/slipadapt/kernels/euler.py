@@ -23,7 +23,7 @@ import numpy as np
 
 from ..status import EpisodeEnd, PHASE_FLIGHT, PHASE_STANCE
 from .layout import (
-    O_DISTANCE, O_DURATION, O_FOOT_X, O_STANCE, O_STANCE_PHASES, O_STEPS,
+    O_DISTANCE, O_DURATION, O_FOOT_X, O_PATH, O_STANCE, O_STANCE_PHASES, O_STEPS,
     O_VX, O_VY, O_X, O_Y, P_DT, P_GRAVITY, P_MASS, P_REST_LENGTH, P_VX0, P_VY0,
     P_X0, P_Y0, T_PHASE, T_TIME, T_VX, T_VY, T_X, T_Y,
 )
@@ -98,9 +98,11 @@ def euler_episode(alpha_deg, stiffness, p, n_steps, out):
     foot_x = np.nan
     leg = l0
     touchdowns = 0
+    path = 0.0
     status = _TIME
     steps = n_steps
     for i in range(n_steps):
+        path += abs(dt * vx)
         x, y, vx, vy, stance, foot_x, leg, fell, touched = _step(
             x, y, vx, vy, stance, foot_x, leg, l0, g, dt, w, y_td, foot_dx)
         if fell:
@@ -119,6 +121,7 @@ def euler_episode(alpha_deg, stiffness, p, n_steps, out):
     out[O_VY] = vy
     out[O_STANCE] = 1.0 if stance else 0.0
     out[O_FOOT_X] = foot_x
+    out[O_PATH] = path
     return status
 
 

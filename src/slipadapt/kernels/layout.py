@@ -5,6 +5,7 @@ their results into preallocated float64 arrays; these constants name the
 slots, so that no kernel carries a literal index.
 """
 
+from ..interpretation import INTERPRETATION_FIELDS
 from ..params import PARAM_FIELDS
 
 # Slots of the parameter array (SLIPParams.as_array order).
@@ -29,8 +30,47 @@ O_VX = 6
 O_VY = 7
 O_STANCE = 8  # 1.0 if the episode ended in stance, else 0.0
 O_FOOT_X = 9  # foot position of the last stance phase, m (NaN if none)
-N_OUT = 10
+O_PATH = 10  # horizontal path length, sum of |Δx| over the steps, m (Euler only)
+N_OUT = 11
 
 # Columns of a trajectory array.
 T_TIME, T_X, T_Y, T_VX, T_VY, T_PHASE = range(6)
 N_TRAJ = 6
+
+# Slots of a rule-set array (RuleSet.as_array order).
+R_DIRECTION = 0  # +1.0 Increase, -1.0 Decrease (R1)
+R_INCREASE_FIXED = 1  # 1.0 Fixed, 0.0 Unfixed (R2)
+R_DECREASE_FIXED = 2  # 1.0 Fixed, 0.0 Unfixed (R3)
+R_R4 = 3
+R_R5 = 4
+N_RULE = 5
+
+# Slots of the interpretation array (Interpretation.as_array order).
+I_FIRST_DELTA = INTERPRETATION_FIELDS.index("first_delta")
+I_ZERO_DELTA = INTERPRETATION_FIELDS.index("zero_delta")
+I_EQ1_DENOMINATOR = INTERPRETATION_FIELDS.index("eq1_denominator")
+I_AMOUNT_PAIRING = INTERPRETATION_FIELDS.index("amount_pairing")
+I_ANGLE_UNIT = INTERPRETATION_FIELDS.index("angle_unit")
+I_SUCCESS = INTERPRETATION_FIELDS.index("success")
+I_DISTANCE = INTERPRETATION_FIELDS.index("distance")
+I_UNFIXED_SCALING = INTERPRETATION_FIELDS.index("unfixed_scaling")
+I_JOINT_UPDATE = INTERPRETATION_FIELDS.index("joint_update")
+I_STIFFNESS_FACTOR = INTERPRETATION_FIELDS.index("stiffness_factor")
+I_MAX_EPISODES = INTERPRETATION_FIELDS.index("max_episodes")
+I_ALPHA_MIN = INTERPRETATION_FIELDS.index("alpha_min")
+I_ALPHA_MAX = INTERPRETATION_FIELDS.index("alpha_max")
+
+# Slots of a lifetime's output record.
+L_EPISODES = 0  # episodes run
+L_ALPHA = 1  # attack angle at the end, deg (the out-of-range value if unsuitable)
+L_STIFFNESS = 2  # stiffness at the end, N/m (likewise)
+L_DISTANCE = 3  # D of the last episode, m
+N_LIFE = 4
+
+# Columns of a lifetime's per-episode log.
+E_ALPHA = 0  # attack angle of the episode, deg
+E_STIFFNESS = 1  # stiffness of the episode, N/m
+E_DISTANCE = 2  # D_i, m
+E_DELTA = 3  # ΔD_i = D_i - D_{i-1}, m (NaN where the interpretation has none)
+E_STABLE = 4  # 1.0 if the episode was stable
+N_LOG = 5
