@@ -12,6 +12,7 @@ from pathlib import Path
 
 import click
 
+from .chunkstore import StoreMismatch
 from .errors import InputError, SlipadaptError
 from .grid import Grid
 from .integrators import DEFAULT_INTEGRATOR, INTEGRATORS
@@ -67,6 +68,70 @@ def grid_options(f):
 def _grid(kw: dict) -> Grid:
     names = ("alpha_min", "alpha_max", "n_alpha", "stiffness_min", "stiffness_max", "n_stiffness")
     return Grid(**{k: kw.pop(k) for k in names})
+
+
+_INTERP_DEST = {"alpha_min": "learn_alpha_min", "alpha_max": "learn_alpha_max"}
+
+
+def interpretation_options(f):
+    """One option per open choice of the paper (defaults: :data:`slipadapt.interpretation.DEFAULT`)."""
+    from enum import IntEnum
+
+    from .interpretation import DEFAULT, INTERPRETATION_FIELDS
+
+    d = DEFAULT.to_dict()
+    opts = []
+    for name in INTERPRETATION_FIELDS:
+        value = getattr(DEFAULT, name)
+        dest = _INTERP_DEST.get(name, name)
+        flag = "--" + dest.replace("_", "-")
+        if isinstance(value, IntEnum):
+            choices = [m.name.lower() for m in type(value)]
+            opts.append(click.option(flag, dest, type=click.Choice(choices), default=d[name], show_default=True,
+                                     help=(type(value).__doc__ or "").strip().splitlines()[0]))
+        else:
+            opts.append(click.option(flag, dest, type=type(value), default=value, show_default=True,
+                                     help={"stiffness_factor": "Factor on stiffness amounts (footnote 1).",
+                                           "max_episodes": "Episodes in a lifetime (§2.1).",
+                                           "alpha_min": "Smallest allowed attack angle, deg (§2.2).",
+                                           "alpha_max": "Largest allowed attack angle, deg (§2.2)."}[name]))
+    opts.append(click.option("--literal", is_flag=True,
+                             help="Start from the straightforward reading instead of the calibrated default "
+                                  "(options given explicitly still apply)."))
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
+def _interpretation(kw: dict):
+    from .interpretation import DEFAULT, INTERPRETATION_FIELDS, PAPER_LITERAL
+
+    ctx = click.get_current_context()
+    literal = kw.pop("literal")
+    base = PAPER_LITERAL if literal else DEFAULT
+    dest = {k: _INTERP_DEST.get(k, k) for k in INTERPRETATION_FIELDS}
+    values = {k: kw.pop(dest[k]) for k in INTERPRETATION_FIELDS}
+    given = {k: v for k, v in values.items()
+             if ctx.get_parameter_source(dest[k]) is not click.core.ParameterSource.DEFAULT}
+    return base.replace(**given)
+
+
+def _rule(text):
+    from .rules import RuleSet
+
+    return None if text is None else RuleSet.parse(text)
+
+
+rule_options = [
+    click.option("--angle-rule", help='Angle rule set A1–A5, e.g. "Increase, Unfixed, Fixed, 0.67, 0.23".'),
+    click.option("--stiffness-rule", help='Stiffness rule set S1–S5, e.g. "Increase, Fixed, Fixed, 0.89, 1.00".'),
+]
+
+
+def rules_options(f):
+    for opt in reversed(rule_options):
+        f = opt(f)
+    return f
 
 
 integrator_option = click.option(
@@ -135,6 +200,179 @@ def baseline(integrator, out, as_json, **kw):
     _emit(as_json, payload, text)
 
 
+@cli.command()
+@click.option("--alpha", type=float, required=True, help="Start attack angle α, degrees.")
+@click.option("--stiffness", type=float, required=True, help="Start stiffness k, N/m.")
+@rules_options
+@interpretation_options
+@model_options
+@json_option
+def lifetime(alpha, stiffness, angle_rule, stiffness_rule, as_json, **kw):
+    """Run one lifetime of up to 100 episodes, learning between them (§2.2)."""
+    from .lifetime import run_lifetime
+
+    interp, params = _interpretation(kw), _params(kw)
+    res = run_lifetime(alpha, stiffness, _rule(angle_rule), _rule(stiffness_rule), interp, params)
+    lines = [f"lifetime from α = {res.alpha0:g}°, k = {res.stiffness0:g} N/m",
+             f"  angle rule: {res.angle_rule or 'none (fixed α)'}",
+             f"  stiffness rule: {res.stiffness_rule or 'none (fixed k)'}",
+             f"  {'episode':>7} {'α (deg)':>10} {'k (N/m)':>11} {'D (m)':>10} {'ΔD (m)':>10}  stable"]
+    for e in res.summary()["episode_log"]:
+        delta = "—" if e["delta_distance"] is None else f"{e['delta_distance']:.4f}"
+        lines.append(f"  {e['episode']:>7} {e['alpha_deg']:>10.4f} {e['stiffness']:>11.1f} "
+                     f"{e['distance']:>10.4f} {delta:>10}  {'yes' if e['stable'] else 'no'}")
+    lines.append(f"outcome: {res.end.label} after {res.episodes} episodes — {res.end.message}")
+    _emit(as_json, res.summary(), "\n".join(lines))
+
+
+@cli.command()
+@rules_options
+@grid_options
+@interpretation_options
+@model_options
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+              help="Directory for the map of successful starts (PNG).")
+@json_option
+def success(angle_rule, stiffness_rule, out, as_json, **kw):
+    """Success rate of one rule set, or one angle/stiffness pair, over the grid (§2.2)."""
+    from .success import success_map
+
+    grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
+    t0 = time.perf_counter()
+    smap = success_map(_rule(angle_rule), _rule(stiffness_rule), grid, interp, params)
+    seconds = time.perf_counter() - t0
+    if out is not None:
+        from .baseline import baseline_map
+        from .figures import plot_learning_map, save_figure
+
+        save_figure(plot_learning_map(smap, baseline_map(grid, params).distance), out / "success_map.png")
+    names = " + ".join(f"[{r}]" for r in (smap.angle_rule, smap.stiffness_rule) if r)
+    _emit(as_json, dict(smap.summary(), seconds=seconds),
+          f"{names}: {smap.successes} of {smap.grid.size} starts succeed = {smap.success_rate:.2f}% "
+          f"({smap.summary()['unsuitable']} unsuitable, {smap.summary()['exhausted']} exhausted) in {seconds:.2f} s")
+
+
+def _sweep_figures(result, out: Path) -> None:
+    from . import paper
+    from .baseline import baseline_map
+    from .figures import plot_learning_map, plot_rule_sweep, save_figure
+    from .success import SuccessMap
+
+    base = baseline_map(result.grid, result.params)
+    published = paper.TABLE1 if result.parameter == "angle" else paper.TABLE2
+    fig = "fig4" if result.parameter == "angle" else "fig6"
+    save_figure(plot_rule_sweep(result, base.success_rate, paper_top=[r for r, _ in published]),
+                out / f"{fig}a_{result.parameter}_sweep.png")
+    i = int(result.ranking()[0])
+    shape = result.grid.shape
+    smap = SuccessMap(result.grid, result.rules[i] if result.parameter == "angle" else None,
+                      result.rules[i] if result.parameter == "stiffness" else None, result.end[i].reshape(shape),
+                      result.episodes[i].reshape(shape), result.alpha[i].reshape(shape),
+                      result.stiffness[i].reshape(shape), result.interpretation, result.params)
+    save_figure(plot_learning_map(smap, base.distance), out / f"{fig}b_{result.parameter}_map.png")
+
+
+@cli.command()
+@click.argument("parameter", type=click.Choice(["angle", "stiffness"]))
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Result directory (resumed if it holds an unfinished sweep with the same settings).")
+@grid_options
+@interpretation_options
+@model_options
+@json_option
+def sweep(parameter, out, as_json, **kw):
+    """All 800 rule sets of PARAMETER over the grid (§3.2–3.3, Figs. 4 and 6)."""
+    from .baseline import baseline_map
+    from .sweep import run_sweep
+
+    grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
+    result = run_sweep(parameter, out, interp, params, grid, progress=True)
+    _sweep_figures(result, out)
+    summary = result.summary(baseline_map(grid, params).success_rate)
+    lines = [f"{parameter} sweep: {len(result.rules)} rule sets × {grid.size} starts in {result.seconds:.1f} s "
+             f"(this run); {summary['beat_baseline']} of {len(result.rules)} beat the baseline "
+             f"{summary['baseline_rate']:.2f}%", "top rule sets:"]
+    lines += [f"  {n + 1:>2}. {t['rule']:<38} {t['success_rate']:6.2f}%" for n, t in enumerate(summary["top"][:5])]
+    lines.append(f"wrote {out}")
+    _emit(as_json, summary, "\n".join(lines))
+
+
+@cli.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Result directory; the two sweeps go to OUT/sweep-angle and OUT/sweep-stiffness.")
+@grid_options
+@interpretation_options
+@model_options
+@json_option
+def combine(out, as_json, **kw):
+    """Best angle + best stiffness rule set (Fig. 7) and the 25 top-5 combinations (Table 3)."""
+    from .figures import plot_success_map, save_figure
+    from .reproduce import COMBINE_DIR, SWEEP_DIRS, combine_from_sweeps
+    from .baseline import baseline_map
+    from .sweep import run_sweep
+
+    grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
+    sweeps = {p: run_sweep(p, out / d, interp, params, grid, progress=True) for p, d in SWEEP_DIRS.items()}
+    result = combine_from_sweeps(out / COMBINE_DIR, sweeps["angle"], sweeps["stiffness"], interp, params, grid)
+    base = baseline_map(grid, params)
+    for source in ("ours", "paper"):
+        best = result.best_pair(source)
+        ax = plot_success_map(grid.alpha_deg, grid.stiffness, result.success_map(best), base.distance,
+                              title=f"[{best.angle_rule}] + [{best.stiffness_rule}]: {best.success_rate:.2f}%",
+                              background_label="baseline distance D (m)")
+        save_figure(ax, out / COMBINE_DIR / f"fig7_{source}.png")
+    summary = result.summary()
+    lines = []
+    for source, title in (("paper", "the paper's top-5 lists"), ("ours", "our top-5 lists")):
+        lines.append(f"Table 3 from {title} (best 5 of 25):")
+        lines += [f"  angle #{c['angle_rank']} + stiffness #{c['stiffness_rank']}: {c['success_rate']:6.2f}%"
+                  for c in summary["table3"][source][:5]]
+    f7 = summary["fig7"]["paper"]
+    lines.append(f"Fig. 7 pair [{f7['angle_rule']}] + [{f7['stiffness_rule']}]: {f7['success_rate']:.2f}% "
+                 "(paper: 75.56%)")
+    _emit(as_json, summary, "\n".join(lines))
+
+
+@cli.command()
+@click.option("--full", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Also run both 800-rule sweeps for the best N readings and check the paper's claims.")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), help="Write calibrate.json here.")
+@model_options
+@json_option
+def calibrate(full, out, as_json, **kw):
+    """Score candidate readings of the paper's open choices against its published numbers."""
+    from .calibrate import calibrate as run, candidates
+    from .grid import Grid
+    from .store import write_json
+
+    params = _params(kw)
+    scores = run(candidates(), params, Grid(), progress=True, full=full)
+    payload = {"scores": [s.summary() for s in scores]}
+    if out is not None:
+        write_json(out / "calibrate.json", payload)
+    lines = ["mean |gap| (points) over Tables 1–3 and Fig. 7, best first:"]
+    lines += [f"  {s.errors()['all']:6.2f}  T1 {s.errors()['table1']:5.2f}  T2 {s.errors()['table2']:5.2f}  "
+              f"T3 {s.errors()['table3']:5.2f}  {s.interpretation.label()}" for s in scores]
+    _emit(as_json, payload, "\n".join(lines))
+
+
+@cli.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Directory for every result, the figures and report.md / report.html.")
+@click.option("--skip-calibrate", is_flag=True, help="Do not score the candidate readings (saves ~2 minutes).")
+@interpretation_options
+@json_option
+def reproduce(out, skip_calibrate, as_json, **kw):
+    """Reproduce the whole paper and write a report comparing every number (the main job)."""
+    from .reproduce import reproduce as run
+
+    interp = _interpretation(kw)
+    timings = run(out, interp, calibrate=not skip_calibrate, progress=True)
+    _emit(as_json, {"out": str(out), "seconds": timings, "report": str(out / "report.md")},
+          "\n".join([f"  {k:<16} {v:8.1f} s" for k, v in timings.items()]
+                    + [f"report: {out / 'report.md'} and {out / 'report.html'}"]))
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console-script entry point: run the CLI, turning errors into one line and an exit status."""
     try:
@@ -144,11 +382,11 @@ def main(argv: list[str] | None = None) -> None:
     except click.ClickException as e:
         click.echo(f"slipadapt: error: {e.format_message()}", err=True)
         sys.exit(EXIT_INPUT if isinstance(e, click.UsageError) else e.exit_code)
-    except InputError as e:
+    except (InputError, StoreMismatch) as e:
         click.echo(f"slipadapt: error: {e}", err=True)
         sys.exit(EXIT_INPUT)
     except (KeyboardInterrupt, click.exceptions.Abort):
-        click.echo("slipadapt: interrupted", err=True)
+        click.echo("slipadapt: interrupted; finished chunks are kept, run the same command to resume", err=True)
         sys.exit(EXIT_INTERRUPTED)
     except SlipadaptError as e:
         click.echo(f"slipadapt: error: {e}", err=True)

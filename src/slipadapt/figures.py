@@ -65,3 +65,82 @@ def save_figure(ax, path) -> None:
     fmt = str(path).rsplit(".", 1)[-1]
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=130, format=fmt))
     plt.close(fig)
+
+
+COLUMN_LABELS = ("I,F,F", "I,F,U", "I,U,F", "I,U,U", "D,F,F", "D,F,U", "D,U,F", "D,U,U")
+"""Short labels of the 8 columns of Figs. 4A/6A (R1 Increase/Decrease, R2, R3 Fixed/Unfixed)."""
+
+
+def plot_rule_sweep(sweep, baseline_rate: float, ax=None, n_top: int = 5, paper_top=None):
+    """Figs. 4A / 6A: success rate of all rule sets, grouped in 8 columns of 100 by R1–R3.
+
+    Within a column the rule sets run by R4, then R5. The red line is the
+    non-learning baseline; the best ``n_top`` are circled in red. If
+    ``paper_top`` (rule sets) is given, those are marked with black crosses.
+    """
+    ax = _axes(ax)
+    rates = sweep.success_rates
+    order = sorted(range(len(sweep.rules)), key=lambda i: (sweep.rules[i].column, i))
+    pos = np.empty(len(order))
+    pos[order] = np.arange(len(order))
+    cols = np.array([r.column for r in sweep.rules])
+    ax.scatter(pos, rates, c=cols, cmap="tab10", vmin=0, vmax=9, s=6)
+    for c in range(1, 8):
+        ax.axvline(c * len(order) / 8 - 0.5, color="0.8", lw=0.8)
+    ax.axhline(baseline_rate, color="red", lw=1.5, label=f"baseline {baseline_rate:.2f}%")
+    top = sweep.ranking()[:n_top]
+    ax.scatter(pos[top], rates[top], s=120, facecolors="none", edgecolors="red", lw=1.5,
+               label=f"top {n_top}")
+    if paper_top:
+        index = {r: i for i, r in enumerate(sweep.rules)}
+        mine = [index[r] for r in paper_top if r in index]
+        ax.scatter(pos[mine], rates[mine], marker="x", color="black", s=40, label="paper's top 5")
+    ax.set_xticks([(c + 0.5) * len(order) / 8 for c in range(8)], COLUMN_LABELS)
+    ax.set_xlabel("rule sets, by first three rules (R1, R2, R3); within a column by R4 then R5")
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(0, 100)
+    ax.set_title(f"{sweep.parameter} rule sets: {len(sweep.rules)} × {sweep.grid.size} starts")
+    ax.legend(loc="upper right", fontsize="small")
+    return ax
+
+
+def plot_learning_map(smap, background: np.ndarray, ax=None, title: str | None = None):
+    """Figs. 4B / 6B / 7: starts from which a rule set (or pair) found no stable solution, in pink."""
+    if title is None:
+        names = " + ".join(str(r) for r in (smap.angle_rule, smap.stiffness_rule) if r)
+        title = f"[{names}]: success rate {smap.success_rate:.2f}%"
+    return plot_success_map(smap.grid.alpha_deg, smap.grid.stiffness, smap.success, background,
+                            ax=ax, title=title, background_label="baseline distance D (m)")
+
+
+def plot_lifetime_on_landscape(alpha_grid: np.ndarray, distance: np.ndarray, stable: np.ndarray,
+                               lifetime, axes=None):
+    """Fig. 5: a lifetime's attack angles drawn on the distance landscape D(α) at fixed k.
+
+    Top: D(α) of single episodes with the visited angles in order (green
+    diamond: start, red star: end). Bottom: α against episode, with the
+    stable angles of the landscape as green lines.
+    """
+    from .kernels.layout import E_ALPHA, E_DISTANCE
+
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        _, axes = plt.subplots(2, 1, figsize=(6.5, 6.5), layout="constrained")
+    top, bottom = axes
+    top.plot(alpha_grid, distance, color="0.4", lw=1)
+    a, d = lifetime.log[:, E_ALPHA], lifetime.log[:, E_DISTANCE]
+    top.plot(a, d, "-o", color="tab:blue", ms=3, lw=0.8)
+    top.plot(a[:1], d[:1], "D", color="green", ms=9, label="start")
+    top.plot(a[-1:], d[-1:], "*", color="red", ms=13, label="end")
+    top.set_xlabel("attack angle α (deg)")
+    top.set_ylabel("distance D (m)")
+    top.legend(fontsize="small")
+    top.set_title(f"start α = {lifetime.alpha0:.1f}°, k = {lifetime.stiffness0:.0f} N/m: "
+                  f"{lifetime.end.label} after {lifetime.episodes} episodes")
+    for s in alpha_grid[stable]:
+        bottom.axhline(s, color="green", lw=0.5, alpha=0.5)
+    bottom.plot(np.arange(1, len(a) + 1), a, "-o", ms=3)
+    bottom.set_xlabel("episode")
+    bottom.set_ylabel("α (deg)")
+    return axes

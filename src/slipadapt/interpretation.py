@@ -109,6 +109,10 @@ class JointUpdate(IntEnum):
 class Interpretation:
     """One complete reading of the paper's learning method. See ``docs/interpretation.md``.
 
+    The defaults are the reading chosen by ``slipadapt calibrate`` (angle changes
+    in radians, D = vx0·t, ΔD = 0 counts as an improvement); :data:`PAPER_LITERAL`
+    is the straightforward reading.
+
     Besides the nine enumerated choices, ``max_episodes`` is the lifetime length
     (§2.1, 100) and ``alpha_min``/``alpha_max`` the allowed attack-angle range in
     degrees (§2.2: "< 20°, > 90° … the learning process is terminated"). A
@@ -116,12 +120,12 @@ class Interpretation:
     """
 
     first_delta: FirstDelta = FirstDelta.ZERO
-    zero_delta: ZeroDelta = ZeroDelta.HOLD
+    zero_delta: ZeroDelta = ZeroDelta.BETTER
     eq1_denominator: Eq1Denominator = Eq1Denominator.AS_WRITTEN
     amount_pairing: AmountPairing = AmountPairing.BETTER_WORSE
-    angle_unit: AngleUnit = AngleUnit.DEGREES
+    angle_unit: AngleUnit = AngleUnit.RADIANS
     success: SuccessCriterion = SuccessCriterion.FIRST_STABLE
-    distance: Distance = Distance.BODY_X
+    distance: Distance = Distance.NOMINAL
     unfixed_scaling: UnfixedScaling = UnfixedScaling.ALL
     joint_update: JointUpdate = JointUpdate.SIMULTANEOUS
     stiffness_factor: float = 1.0e4
@@ -176,5 +180,9 @@ _ENUMS = {e.__name__: e for e in (FirstDelta, ZeroDelta, Eq1Denominator, AmountP
 
 INTERPRETATION_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Interpretation))
 
-PAPER_LITERAL = Interpretation()
+PAPER_LITERAL = Interpretation(zero_delta=ZeroDelta.HOLD, angle_unit=AngleUnit.DEGREES,
+                               distance=Distance.BODY_X)
 """The straightforward reading: D_0 = 0, degrees, first stable episode ends the lifetime, D = body x."""
+
+DEFAULT = Interpretation()
+"""The default reading (see ``docs/interpretation.md`` for the evidence)."""
