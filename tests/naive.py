@@ -7,6 +7,8 @@ the kernel must agree with it bit for bit.
 from __future__ import annotations
 
 import math
+
+import numpy as np
 from dataclasses import dataclass
 
 
@@ -21,6 +23,8 @@ class NaiveEpisode:
     vx: float
     vy: float
     path: float
+    foot: float | None = None
+    duration: float = 0.0
 
 
 def leg_length(dx, dy):
@@ -51,7 +55,7 @@ def naive_euler_episode(alpha_deg, k, m=80.0, l0=1.0, g=9.81, dt=0.001, n_steps=
         x, y, vx, vy = x + dt * vx, y + dt * vy, vx + dt * ax, vy + dt * ay
         # phase checks on the new state
         if y < 0.0:
-            return NaiveEpisode(True, x, step, touchdowns, x, y, vx, vy, path)
+            return NaiveEpisode(True, x, step, touchdowns, x, y, vx, vy, path, foot, step * dt)
         if in_stance:
             if leg_length(x - foot, y) >= l0:
                 in_stance = False
@@ -59,4 +63,81 @@ def naive_euler_episode(alpha_deg, k, m=80.0, l0=1.0, g=9.81, dt=0.001, n_steps=
             in_stance = True
             touchdowns += 1
             foot = x + l0 * math.cos(alpha)
-    return NaiveEpisode(False, x, n_steps, touchdowns, x, y, vx, vy, path)
+    return NaiveEpisode(False, x, n_steps, touchdowns, x, y, vx, vy, path, foot, n_steps * dt)
+
+
+def naive_distance(ep: NaiveEpisode, distance: str, vx0: float) -> float:
+    """D of an episode under each reading of "the distance the SLIP model has traveled"."""
+    if distance == "path_length":
+        return ep.path
+    if distance == "nominal":
+        return vx0 * ep.duration
+    if not ep.fell:
+        return ep.x
+    if distance == "foot_x" and ep.foot is not None:
+        return ep.foot
+    if distance == "abs_body_x":
+        return abs(ep.x)
+    return ep.x
+
+
+def naive_change(rule, better, delta, opt, fixed_scale, unfixed_scale):
+    """Signed parameter change of one rule set after one episode (§2.2, Eq. 1)."""
+    increase = better if rule.increase else not better
+    fixed = rule.increase_fixed if increase else rule.decrease_fixed
+    if fixed:
+        if opt["amount_pairing"] == "better_worse":
+            amount = rule.r4 if better else rule.r5
+        else:
+            amount = rule.r4 if increase else rule.r5
+        amount *= fixed_scale
+    else:
+        d = abs(delta) if opt["eq1_denominator"] == "abs" else delta
+        with np.errstate(divide="ignore"):
+            amount = float(np.float64(rule.r4) / np.float64(2.0 + d)) * unfixed_scale
+    return amount if increase else -amount
+
+
+def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params):
+    """A lifetime written straight from §2.2 and the interpretation; returns (end, log rows)."""
+    opt = interp.to_dict()
+    angle_scale = 180.0 / math.pi if opt["angle_unit"] == "radians" else 1.0
+    k_fixed = interp.stiffness_factor
+    k_unfixed = k_fixed if opt["unfixed_scaling"] == "all" else 1.0
+    kw = dict(m=params.mass, l0=params.rest_length, g=params.gravity, dt=params.dt, n_steps=params.n_steps,
+              x=params.x0, y=params.y0, vx=params.vx0, vy=params.vy0)
+    alpha, k, previous = alpha0, k0, 0.0
+    log = []
+    stable = False
+    for i in range(interp.max_episodes):
+        ep = naive_euler_episode(alpha, k, **kw)
+        distance = naive_distance(ep, opt["distance"], params.vx0)
+        stable = not ep.fell
+        has_delta = not (i == 0 and opt["first_delta"] == "skip")
+        delta = distance - previous if has_delta else float("nan")
+        log.append((alpha, k, distance, delta, 1.0 if stable else 0.0))
+        if stable and opt["success"] == "first_stable":
+            return "success", log
+        if i == interp.max_episodes - 1:
+            break
+        previous = distance
+        if not has_delta:
+            continue
+        if delta > 0:
+            better = True
+        elif delta < 0:
+            better = False
+        elif opt["zero_delta"] == "hold":
+            continue
+        else:
+            better = opt["zero_delta"] == "better"
+        angle_turn = stiffness_turn = True
+        if opt["joint_update"] == "alternating" and angle_rule and stiffness_rule:
+            angle_turn, stiffness_turn = i % 2 == 0, i % 2 == 1
+        if angle_rule and angle_turn:
+            alpha = alpha + naive_change(angle_rule, better, delta, opt, angle_scale, angle_scale)
+        if stiffness_rule and stiffness_turn:
+            k = k + naive_change(stiffness_rule, better, delta, opt, k_fixed, k_unfixed)
+        if not (interp.alpha_min <= alpha <= interp.alpha_max) or not (0.0 < k < math.inf):
+            return "unsuitable", log
+    return ("success" if stable and opt["success"] == "final_stable" else "exhausted"), log

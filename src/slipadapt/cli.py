@@ -360,14 +360,16 @@ def calibrate(full, out, as_json, **kw):
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="Directory for every result, the figures and report.md / report.html.")
 @click.option("--skip-calibrate", is_flag=True, help="Do not score the candidate readings (saves ~2 minutes).")
+@grid_options
 @interpretation_options
+@model_options
 @json_option
 def reproduce(out, skip_calibrate, as_json, **kw):
     """Reproduce the whole paper and write a report comparing every number (the main job)."""
     from .reproduce import reproduce as run
 
-    interp = _interpretation(kw)
-    timings = run(out, interp, calibrate=not skip_calibrate, progress=True)
+    grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
+    timings = run(out, interp, params, grid, calibrate=not skip_calibrate, progress=True)
     _emit(as_json, {"out": str(out), "seconds": timings, "report": str(out / "report.md")},
           "\n".join([f"  {k:<16} {v:8.1f} s" for k, v in timings.items()]
                     + [f"report: {out / 'report.md'} and {out / 'report.html'}"]))

@@ -1,0 +1,109 @@
+"""The learning commands through the real console script (issue 3)."""
+
+import json
+import signal
+import subprocess
+import time
+
+import pytest
+
+from test_cli import SCRIPT, run
+
+SMALL = ("--n-alpha", "6", "--n-stiffness", "5")
+TOP = "Increase, Unfixed, Fixed, 0.67, 0.23"
+
+
+def test_lifetime_reports_every_episode():
+    r = run("lifetime", "--alpha", "30", "--stiffness", "20000", "--angle-rule", TOP, "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["outcome"] in ("success", "exhausted", "unsuitable")
+    assert len(d["episode_log"]) == d["episodes"] >= 1
+    first = d["episode_log"][0]
+    assert set(first) == {"episode", "alpha_deg", "stiffness", "distance", "delta_distance", "stable"}
+    text = run("lifetime", "--alpha", "30", "--stiffness", "20000", "--angle-rule", TOP).stdout
+    assert "outcome:" in text and "ΔD" in text
+
+
+def test_success_json_keys():
+    r = run("success", "--angle-rule", TOP, "--json", *SMALL)
+    d = json.loads(r.stdout)
+    assert d["total"] == 30 and 0 <= d["successes"] <= 30
+    assert d["success_rate"] == pytest.approx(100 * d["successes"] / 30)
+    assert d["interpretation"]["angle_unit"] == "radians"
+    lit = json.loads(run("success", "--angle-rule", TOP, "--json", "--literal", *SMALL).stdout)
+    assert lit["interpretation"]["angle_unit"] == "degrees"
+    mixed = json.loads(run("success", "--angle-rule", TOP, "--json", "--literal", "--angle-unit", "radians",
+                           *SMALL).stdout)
+    assert mixed["interpretation"]["angle_unit"] == "radians" and mixed["interpretation"]["distance"] == "body_x"
+
+
+def test_sweep_writes_tables_and_figures(tmp_path):
+    r = run("sweep", "stiffness", "--out", str(tmp_path / "s"), "--json", *SMALL)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["parameter"] == "stiffness" and d["rule_sets"] == 800 and d["starts"] == 30
+    assert len(d["top"]) >= 5 and isinstance(d["all_beat_baseline"], bool)
+    rates = [t["success_rate"] for t in d["top"]]
+    assert rates == sorted(rates, reverse=True)
+    for name in ("rule_sets.parquet", "starts.parquet", "sweep.json", "fig6a_stiffness_sweep.png",
+                 "fig6b_stiffness_map.png"):
+        assert (tmp_path / "s" / name).exists()
+
+
+def test_combine_and_reproduce_small_grid(tmp_path):
+    r = run("combine", "--out", str(tmp_path / "c"), "--json", *SMALL)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert len(d["table3"]["ours"]) == 25 and len(d["table3"]["paper"]) == 25
+    r = run("reproduce", "--out", str(tmp_path / "r"), "--skip-calibrate", *SMALL)
+    assert r.returncode == 0, r.stderr
+    report = (tmp_path / "r" / "report.md").read_text()
+    for needle in ("Table 1", "Table 2", "Table 3", "Fig. 3", "Fig. 5", "Fig. 7", "78.93%", "Interpretation used"):
+        assert needle in report
+    assert (tmp_path / "r" / "report.html").read_text().startswith("<!DOCTYPE html>")
+    assert (tmp_path / "r" / "figures" / "fig4a_angle_sweep.png").exists()
+
+
+@pytest.mark.parametrize("args", [
+    ("lifetime", "--alpha", "30", "--stiffness", "20000", "--angle-rule", "Increase, Unfixed"),
+    ("lifetime", "--alpha", "30", "--stiffness", "20000", "--angle-rule", "Sideways, Fixed, Fixed, 0.1, 0.1"),
+    ("lifetime", "--alpha", "10", "--stiffness", "20000"),
+    ("success",),
+    ("success", "--stiffness-rule", "Increase, Fixed, Fixed, 0.89, x"),
+    ("success", "--angle-rule", TOP, "--angle-unit", "grads"),
+    ("success", "--angle-rule", TOP, "--max-episodes", "0"),
+    ("sweep", "speed", "--out", "x"),
+    ("sweep", "angle"),
+])
+def test_bad_learning_input_exit_2(tmp_path, args):
+    r = run(*args, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sweep_into_a_store_with_other_settings_is_refused(tmp_path):
+    assert run("sweep", "angle", "--out", str(tmp_path), *SMALL).returncode == 0
+    r = run("sweep", "angle", "--out", str(tmp_path), "--literal", *SMALL)
+    assert r.returncode == 2 and "different settings" in r.stderr
+
+
+def test_ctrl_c_then_resume_gives_the_same_result(tmp_path):
+    grid = ("--n-alpha", "16", "--n-stiffness", "12")
+    out = tmp_path / "run"
+    proc = subprocess.Popen([SCRIPT, "sweep", "angle", "--out", str(out), *grid],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not list((out / "chunks").glob("chunk-*.parquet")) and time.time() < deadline:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:
+        pytest.skip("the sweep finished before the interrupt arrived")
+    assert proc.returncode == 130 and "resume" in err
+    kept = sorted(p.name for p in (out / "chunks").glob("chunk-*.parquet"))
+    assert 1 <= len(kept) < 20
+    resumed = json.loads(run("sweep", "angle", "--out", str(out), "--json", *grid).stdout)
+    clean = json.loads(run("sweep", "angle", "--out", str(tmp_path / "clean"), "--json", *grid).stdout)
+    assert resumed["top"] == clean["top"] and resumed["all_beat_baseline"] == clean["all_beat_baseline"]
