@@ -307,7 +307,8 @@ def sweep(parameter, out, as_json, **kw):
 def combine(out, as_json, **kw):
     """Best angle + best stiffness rule set (Fig. 7) and the 25 top-5 combinations (Table 3)."""
     from .figures import plot_success_map, save_figure
-    from .reproduce import COMBINE_DIR, SWEEP_DIRS, combine_from_sweeps
+    from .reproduce import combine_from_sweeps
+    from .study import COMBINE_DIR, SWEEP_DIRS
     from .baseline import baseline_map
     from .sweep import run_sweep
 
@@ -373,6 +374,49 @@ def reproduce(out, skip_calibrate, as_json, **kw):
     _emit(as_json, {"out": str(out), "seconds": timings, "report": str(out / "report.md")},
           "\n".join([f"  {k:<16} {v:8.1f} s" for k, v in timings.items()]
                     + [f"report: {out / 'report.md'} and {out / 'report.html'}"]))
+
+
+@cli.group()
+def search() -> None:
+    """Searches beyond the paper."""
+
+
+@search.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Result directory (resumed if it holds an unfinished search with the same settings).")
+@click.option("--sample", type=int, default=None, help="Search a uniform random sample of N pairs instead of all 640,000.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the sample.")
+@click.option("--chunk-pairs", type=click.IntRange(min=1), default=200, show_default=True,
+              help="Pairs per chunk (the unit of resuming and of a Dask task).")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Run the chunks on a local Dask cluster of N worker processes.")
+@click.option("--scheduler", default=None, help="Run the chunks on an existing Dask cluster at tcp://HOST:PORT.")
+@grid_options
+@interpretation_options
+@model_options
+@json_option
+def combined(out, sample, seed, chunk_pairs, workers, scheduler, as_json, **kw):
+    """Every angle rule set × every stiffness rule set (640,000 pairs, §3.4) over the grid."""
+    from .search import run_search
+
+    if workers is not None and scheduler is not None:
+        raise InputError("give --workers or --scheduler, not both")
+    grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
+    if workers is None and scheduler is None:
+        result = run_search(out, interp, params, grid, sample, seed, chunk_pairs, progress=True)
+    else:
+        from .distributed import DaskExecutor
+
+        with DaskExecutor(scheduler=scheduler, workers=workers) as executor:
+            result = run_search(out, interp, params, grid, sample, seed, chunk_pairs, executor=executor,
+                                progress=True)
+    summary = result.summary(None if sample is not None else 100)
+    lines = [f"combined search: {summary['completed']} of {summary['pairs']} pairs × {grid.size} starts; "
+             f"{result.seconds:.1f} s in this run", "best pairs:"]
+    lines += [f"  {n + 1:>2}. [{r['angle_rule']}] + [{r['stiffness_rule']}]  {r['success_rate']:6.2f}%"
+              for n, r in enumerate(summary["results"][:10])]
+    lines.append(f"wrote {out}")
+    _emit(as_json, summary, "\n".join(lines))
 
 
 def main(argv: list[str] | None = None) -> None:

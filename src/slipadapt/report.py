@@ -13,13 +13,10 @@ from .combine import load_combinations
 from .document import Heading, Image, Paragraph, Table, to_html, to_markdown
 from .interpretation import PAPER_LITERAL
 from .landscape import load_fig5
-from .reproduce import (BASELINE_DIR, CALIBRATE_DIR, CALIBRATE_FILE, COMBINE_DIR, FIG5_DIR, SWEEP_DIRS,
-                        TIMINGS)
+from .study import (BASELINE_DIR, CALIBRATE_DIR, CALIBRATE_FILE, COMBINE_DIR, FIG5_DIR, FIGURES_DIR,
+                    SWEEP_DIRS, TIMINGS)
 from .store import atomic_write
 from .sweep import load_sweep
-
-FIGURES = "figures"
-
 
 def _pct(v: float | None) -> str:
     return "—" if v is None else f"{v:.2f}%"
@@ -38,12 +35,12 @@ def _figures(out: Path, base, sweeps, comb, f5) -> dict[str, str]:
     from .figures import (plot_baseline, plot_learning_map, plot_lifetime_on_landscape, plot_rule_sweep,
                           save_figure)
 
-    figdir = out / FIGURES
+    figdir = out / FIGURES_DIR
     paths = {}
 
     def save(name, ax):
         save_figure(ax, figdir / f"{name}.png")
-        paths[name] = f"{FIGURES}/{name}.png"
+        paths[name] = f"{FIGURES_DIR}/{name}.png"
 
     save("fig3_baseline", plot_baseline(base))
     for p, fig in (("angle", "fig4"), ("stiffness", "fig6")):
@@ -130,8 +127,9 @@ def build_report(out_dir: Path) -> list:
                      _gap(c.success_rate, v)))
     gaps = [abs(float(r[3])) for r in rows[1:]]
     b += [Heading("Every published number beside ours"),
-          Paragraph(f"Mean absolute gap over the {len(gaps)} learning results: {np.mean(gaps):.2f} percentage "
-                    f"points (largest {max(gaps):.2f}). The baseline is reproduced exactly."),
+          Paragraph(f"Mean absolute gap over the {len(gaps)} published learning rates (Fig. 7's pair is also "
+                    f"Table 3's last row): {np.mean(gaps):.2f} percentage points (largest {max(gaps):.2f}). "
+                    f"The baseline is {'reproduced exactly' if base.stable_count == paper.BASELINE_STABLE else 'not reproduced'}."),
           Table(("quantity", "paper", "ours", "gap (points)"), tuple(rows))]
 
     claims = []
@@ -181,12 +179,17 @@ def build_report(out_dir: Path) -> list:
             b.append(Image(figs[f"fig5{tag}_lifetime"], f"Fig. 5{tag.upper()} (ours): start α = {life.alpha0:.1f}°, "
                            f"{life.end.label} after {life.episodes} episodes."))
     our_best = comb.best_pair("ours")
+    published3 = {(a, s): v for a, s, v in paper.TABLE3}
     b += [Heading("Fig. 7 and Table 3: adapting both"),
           Paragraph(f"Paper: the best pair reaches {paper.FIG7_RATE}%; the top 5 of 25 combinations reach "
                     "75.56–76.31% and all use the best angle rule set."),
-          Table(("rank", "angle rule set (rank)", "stiffness rule set (rank)", "ours: paper's lists", ""),
+          Paragraph("The 25 pairs of the paper's own top-5 lists, best 5; the paper's rate for the same pair "
+                    "where Table 3 lists it:"),
+          Table(("rank", "angle rule set (Table 1 rank)", "stiffness rule set (Table 2 rank)", "ours", "paper"),
                 tuple((str(n + 1), f"{c.angle_rule} (#{c.angle_rank})", f"{c.stiffness_rule} (#{c.stiffness_rank})",
-                       _pct(c.success_rate), "") for n, c in enumerate(comb.table("paper")[:5]))),
+                       _pct(c.success_rate), _pct(published3.get((c.angle_rank, c.stiffness_rank))))
+                      for n, c in enumerate(comb.table("paper")[:5]))),
+          Paragraph("The 25 pairs of our own top-5 lists, best 5:"),
           Table(("rank", "angle rule set (our rank)", "stiffness rule set (our rank)", "ours: our lists"),
                 tuple((str(n + 1), f"{c.angle_rule} (#{c.angle_rank})", f"{c.stiffness_rule} (#{c.stiffness_rank})",
                        _pct(c.success_rate)) for n, c in enumerate(comb.table("ours")[:5]))),

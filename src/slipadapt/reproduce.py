@@ -19,15 +19,10 @@ from .landscape import fig5, save_fig5
 from .params import SLIPParams
 from .provenance import provenance
 from .store import write_json
+from .study import (BASELINE_DIR, CALIBRATE_DIR, CALIBRATE_FILE, COMBINE_DIR, FIG5_DIR, SWEEP_DIRS,
+                    TIMINGS)
 from .sweep import run_sweep
 
-BASELINE_DIR = "baseline"
-SWEEP_DIRS = {"angle": "sweep-angle", "stiffness": "sweep-stiffness"}
-COMBINE_DIR = "combine"
-FIG5_DIR = "fig5"
-CALIBRATE_DIR = "calibrate"
-CALIBRATE_FILE = "calibrate.json"
-TIMINGS = "timings.json"
 
 
 def run_calibration(out_dir: Path, params: SLIPParams, grid: Grid, full: int = 0,

@@ -100,7 +100,7 @@ def _manifest(parameter, rules, interp, params, grid, chunk_rules) -> dict:
 
 def run_sweep(parameter: str, out_dir: Path, interpretation: Interpretation | None = None,
               params: SLIPParams | None = None, grid: Grid | None = None,
-              rules: list[RuleSet] | None = None, chunk_rules: int = 40,
+              rules: list[RuleSet] | None = None, chunk_rules: int = 100,
               progress: bool = False) -> SweepResult:
     """Run every rule set of ``parameter`` ("angle" or "stiffness") from every grid start.
 
