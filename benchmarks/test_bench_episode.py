@@ -7,11 +7,9 @@ Run: ``pytest benchmarks --benchmark-only -p no:cacheprovider -o addopts=""``.
 import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numba
-import numpy as np
 
 from slipadapt.kernels.euler import euler_batch, euler_episode
 from slipadapt.kernels.layout import O_STEPS

@@ -7,9 +7,9 @@ the kernel must agree with it bit for bit.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
-from dataclasses import dataclass
 
 
 @dataclass

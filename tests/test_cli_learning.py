@@ -6,7 +6,6 @@ import subprocess
 import time
 
 import pytest
-
 from test_cli import SCRIPT, run
 
 SMALL = ("--n-alpha", "6", "--n-stiffness", "5")

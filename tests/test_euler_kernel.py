@@ -4,11 +4,24 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from naive import naive_euler_episode
+
 from slipadapt.kernels.euler import euler_batch, euler_episode, euler_trajectory
 from slipadapt.kernels.layout import (
-    N_OUT, N_TRAJ, O_DISTANCE, O_PATH, O_STANCE_PHASES, O_STEPS, O_VX, O_VY, O_X, O_Y, T_PHASE, T_VY, T_X, T_Y,
+    N_OUT,
+    N_TRAJ,
+    O_DISTANCE,
+    O_PATH,
+    O_STANCE_PHASES,
+    O_STEPS,
+    O_VX,
+    O_VY,
+    O_X,
+    O_Y,
+    T_PHASE,
+    T_VY,
+    T_X,
+    T_Y,
 )
 from slipadapt.params import SLIPParams
 from slipadapt.status import EpisodeEnd

@@ -15,8 +15,23 @@ from slipadapt.kernels import exact as exact_mod
 from slipadapt.kernels.euler import euler_episode
 from slipadapt.kernels.exact import ExactRun, exact_episode
 from slipadapt.kernels.layout import (
-    N_OUT, O_DISTANCE, O_DURATION, O_FOOT_X, O_STANCE, O_STANCE_PHASES, O_STEPS,
-    O_VX, O_VY, O_X, O_Y, T_PHASE, T_TIME, T_VX, T_VY, T_X, T_Y,
+    N_OUT,
+    O_DISTANCE,
+    O_DURATION,
+    O_FOOT_X,
+    O_STANCE,
+    O_STANCE_PHASES,
+    O_STEPS,
+    O_VX,
+    O_VY,
+    O_X,
+    O_Y,
+    T_PHASE,
+    T_TIME,
+    T_VX,
+    T_VY,
+    T_X,
+    T_Y,
 )
 from slipadapt.params import SLIPParams
 from slipadapt.status import PHASE_FLIGHT, PHASE_STANCE, EpisodeEnd

@@ -6,19 +6,35 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from naive import naive_lifetime
+
 from slipadapt import SLIPParams
 from slipadapt.batch import FirstEpisodes, run_pairs
 from slipadapt.episode import run_episode
 from slipadapt.grid import Grid
 from slipadapt.interpretation import (
-    DEFAULT, INTERPRETATION_FIELDS, PAPER_LITERAL, AmountPairing, AngleUnit, Distance, Eq1Denominator,
-    FirstDelta, Interpretation, JointUpdate, SuccessCriterion, UnfixedScaling, ZeroDelta,
+    DEFAULT,
+    INTERPRETATION_FIELDS,
+    PAPER_LITERAL,
+    AmountPairing,
+    AngleUnit,
+    Distance,
+    Eq1Denominator,
+    FirstDelta,
+    Interpretation,
+    JointUpdate,
+    SuccessCriterion,
+    UnfixedScaling,
+    ZeroDelta,
 )
 from slipadapt.kernels.euler import euler_episode
 from slipadapt.kernels.layout import N_OUT
-from slipadapt.kernels.learning import episode_distance, lifetime_batch, outcome_sign, rule_change
+from slipadapt.kernels.learning import (
+    episode_distance,
+    lifetime_batch,
+    outcome_sign,
+    rule_change,
+)
 from slipadapt.lifetime import run_lifetime
 from slipadapt.rules import RuleSet, all_rule_sets, rules_array
 from slipadapt.status import LifetimeEnd

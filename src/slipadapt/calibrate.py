@@ -23,8 +23,15 @@ from . import paper
 from .batch import FirstEpisodes, run_pairs
 from .grid import Grid
 from .interpretation import (
-    PAPER_LITERAL, AngleUnit, Distance, Eq1Denominator, FirstDelta, Interpretation, JointUpdate,
-    SuccessCriterion, ZeroDelta,
+    PAPER_LITERAL,
+    AngleUnit,
+    Distance,
+    Eq1Denominator,
+    FirstDelta,
+    Interpretation,
+    JointUpdate,
+    SuccessCriterion,
+    ZeroDelta,
 )
 from .kernels.layout import E_ALPHA, N_RULE
 from .lifetime import run_lifetime

@@ -306,10 +306,10 @@ def sweep(parameter, out, as_json, **kw):
 @json_option
 def combine(out, as_json, **kw):
     """Best angle + best stiffness rule set (Fig. 7) and the 25 top-5 combinations (Table 3)."""
+    from .baseline import baseline_map
     from .figures import plot_success_map, save_figure
     from .reproduce import combine_from_sweeps
     from .study import COMBINE_DIR, SWEEP_DIRS
-    from .baseline import baseline_map
     from .sweep import run_sweep
 
     grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
@@ -342,7 +342,8 @@ def combine(out, as_json, **kw):
 @json_option
 def calibrate(full, out, as_json, **kw):
     """Score candidate readings of the paper's open choices against its published numbers."""
-    from .calibrate import calibrate as run, candidates
+    from .calibrate import calibrate as run
+    from .calibrate import candidates
     from .grid import Grid
     from .store import write_json
 

@@ -13,8 +13,18 @@ import numpy as np
 from .integrators import DEFAULT_INTEGRATOR, EULER, check_integrator
 from .kernels.euler import euler_episode, euler_trajectory
 from .kernels.layout import (
-    N_OUT, N_TRAJ, O_DISTANCE, O_DURATION, O_FOOT_X, O_STANCE, O_STANCE_PHASES,
-    O_STEPS, O_VX, O_VY, O_X, O_Y,
+    N_OUT,
+    N_TRAJ,
+    O_DISTANCE,
+    O_DURATION,
+    O_FOOT_X,
+    O_STANCE,
+    O_STANCE_PHASES,
+    O_STEPS,
+    O_VX,
+    O_VY,
+    O_X,
+    O_Y,
 )
 from .params import SLIPParams, check_alpha, check_stiffness
 from .status import EpisodeEnd

@@ -9,17 +9,28 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .errors import InputError
 from .interpretation import Interpretation
 from .kernels.layout import (
-    E_ALPHA, E_DELTA, E_DISTANCE, E_STABLE, E_STIFFNESS, L_ALPHA, L_DISTANCE, L_EPISODES,
-    L_STIFFNESS, N_LIFE, N_LOG, N_OUT, N_RULE,
+    E_ALPHA,
+    E_DELTA,
+    E_DISTANCE,
+    E_STABLE,
+    E_STIFFNESS,
+    L_ALPHA,
+    L_DISTANCE,
+    L_EPISODES,
+    L_STIFFNESS,
+    N_LIFE,
+    N_LOG,
+    N_OUT,
+    N_RULE,
 )
 from .kernels.learning import lifetime as _lifetime
 from .kernels.learning import new_cache
 from .params import SLIPParams, check_alpha, check_stiffness
 from .rules import RuleSet
 from .status import LifetimeEnd
-from .errors import InputError
 
 
 def as_rule(rule: RuleSet | str | None) -> RuleSet | None:

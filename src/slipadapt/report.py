@@ -13,10 +13,19 @@ from .combine import load_combinations
 from .document import Heading, Image, Paragraph, Table, to_html, to_markdown
 from .interpretation import PAPER_LITERAL
 from .landscape import load_fig5
-from .study import (BASELINE_DIR, CALIBRATE_DIR, CALIBRATE_FILE, COMBINE_DIR, FIG5_DIR, FIGURES_DIR,
-                    SWEEP_DIRS, TIMINGS)
 from .store import atomic_write
+from .study import (
+    BASELINE_DIR,
+    CALIBRATE_DIR,
+    CALIBRATE_FILE,
+    COMBINE_DIR,
+    FIG5_DIR,
+    FIGURES_DIR,
+    SWEEP_DIRS,
+    TIMINGS,
+)
 from .sweep import load_sweep
+
 
 def _pct(v: float | None) -> str:
     return "—" if v is None else f"{v:.2f}%"
@@ -32,8 +41,13 @@ def _figures(out: Path, base, sweeps, comb, f5) -> dict[str, str]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .figures import (plot_baseline, plot_learning_map, plot_lifetime_on_landscape, plot_rule_sweep,
-                          save_figure)
+    from .figures import (
+        plot_baseline,
+        plot_learning_map,
+        plot_lifetime_on_landscape,
+        plot_rule_sweep,
+        save_figure,
+    )
 
     figdir = out / FIGURES_DIR
     paths = {}

@@ -19,10 +19,16 @@ from .landscape import fig5, save_fig5
 from .params import SLIPParams
 from .provenance import provenance
 from .store import write_json
-from .study import (BASELINE_DIR, CALIBRATE_DIR, CALIBRATE_FILE, COMBINE_DIR, FIG5_DIR, SWEEP_DIRS,
-                    TIMINGS)
+from .study import (
+    BASELINE_DIR,
+    CALIBRATE_DIR,
+    CALIBRATE_FILE,
+    COMBINE_DIR,
+    FIG5_DIR,
+    SWEEP_DIRS,
+    TIMINGS,
+)
 from .sweep import run_sweep
-
 
 
 def run_calibration(out_dir: Path, params: SLIPParams, grid: Grid, full: int = 0,

@@ -21,11 +21,33 @@ import math
 import numba as nb
 import numpy as np
 
-from ..status import EpisodeEnd, PHASE_FLIGHT, PHASE_STANCE
+from ..status import PHASE_FLIGHT, PHASE_STANCE, EpisodeEnd
 from .layout import (
-    O_DISTANCE, O_DURATION, O_FOOT_X, O_PATH, O_STANCE, O_STANCE_PHASES, O_STEPS,
-    O_VX, O_VY, O_X, O_Y, P_DT, P_GRAVITY, P_MASS, P_REST_LENGTH, P_VX0, P_VY0,
-    P_X0, P_Y0, T_PHASE, T_TIME, T_VX, T_VY, T_X, T_Y,
+    O_DISTANCE,
+    O_DURATION,
+    O_FOOT_X,
+    O_PATH,
+    O_STANCE,
+    O_STANCE_PHASES,
+    O_STEPS,
+    O_VX,
+    O_VY,
+    O_X,
+    O_Y,
+    P_DT,
+    P_GRAVITY,
+    P_MASS,
+    P_REST_LENGTH,
+    P_VX0,
+    P_VY0,
+    P_X0,
+    P_Y0,
+    T_PHASE,
+    T_TIME,
+    T_VX,
+    T_VY,
+    T_X,
+    T_Y,
 )
 
 DEG = math.pi / 180.0

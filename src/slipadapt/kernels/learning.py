@@ -21,17 +21,54 @@ from numba import types
 from numba.typed import Dict
 
 from ..interpretation import (
-    AmountPairing, AngleUnit, Eq1Denominator, Distance, FirstDelta, JointUpdate,
-    SuccessCriterion, UnfixedScaling, ZeroDelta,
+    AmountPairing,
+    AngleUnit,
+    Distance,
+    Eq1Denominator,
+    FirstDelta,
+    JointUpdate,
+    SuccessCriterion,
+    UnfixedScaling,
+    ZeroDelta,
 )
 from ..status import EpisodeEnd, LifetimeEnd
 from .euler import euler_episode
 from .layout import (
-    E_ALPHA, E_DELTA, E_DISTANCE, E_STABLE, E_STIFFNESS, I_ALPHA_MAX, I_ALPHA_MIN,
-    I_AMOUNT_PAIRING, I_ANGLE_UNIT, I_EQ1_DENOMINATOR, I_DISTANCE, I_FIRST_DELTA,
-    I_JOINT_UPDATE, I_MAX_EPISODES, I_STIFFNESS_FACTOR, I_SUCCESS, I_UNFIXED_SCALING,
-    I_ZERO_DELTA, L_ALPHA, L_DISTANCE, L_EPISODES, L_STIFFNESS, N_LOG, N_OUT, O_DISTANCE, O_DURATION, P_VX0,
-    O_FOOT_X, O_PATH, O_STANCE_PHASES, R_DECREASE_FIXED, R_DIRECTION, R_INCREASE_FIXED, R_R4, R_R5,
+    E_ALPHA,
+    E_DELTA,
+    E_DISTANCE,
+    E_STABLE,
+    E_STIFFNESS,
+    I_ALPHA_MAX,
+    I_ALPHA_MIN,
+    I_AMOUNT_PAIRING,
+    I_ANGLE_UNIT,
+    I_DISTANCE,
+    I_EQ1_DENOMINATOR,
+    I_FIRST_DELTA,
+    I_JOINT_UPDATE,
+    I_MAX_EPISODES,
+    I_STIFFNESS_FACTOR,
+    I_SUCCESS,
+    I_UNFIXED_SCALING,
+    I_ZERO_DELTA,
+    L_ALPHA,
+    L_DISTANCE,
+    L_EPISODES,
+    L_STIFFNESS,
+    N_LOG,
+    N_OUT,
+    O_DISTANCE,
+    O_DURATION,
+    O_FOOT_X,
+    O_PATH,
+    O_STANCE_PHASES,
+    P_VX0,
+    R_DECREASE_FIXED,
+    R_DIRECTION,
+    R_INCREASE_FIXED,
+    R_R4,
+    R_R5,
 )
 
 RAD_TO_DEG = 180.0 / math.pi
@@ -131,6 +168,61 @@ def new_cache(rows: int):
     return cache, np.empty((rows, N_OUT + 1))
 
 
+CONTINUE = -1
+"""Code of :func:`after_episode`: the lifetime goes on with the returned parameters."""
+
+
+@_jit_inline
+def after_episode(e, alpha, k, d_prev, status, rec, angle_rule, stiffness_rule, adapt_angle,
+                  adapt_stiffness, interp, p, out, log):
+    """The learning step after episode ``e`` (0-based) of a lifetime (§2.2).
+
+    ``alpha`` (°) and ``k`` (N/m) are the episode's parameters, ``d_prev`` the
+    previous D (m), (``status``, ``rec``) the episode's result. Writes the
+    lifetime record ``out`` and, if it has rows, the log row ``e``. Returns
+    (code, α, k, D): code is :data:`CONTINUE` with the next episode's α and k,
+    or the :class:`LifetimeEnd` code of the finished lifetime.
+    """
+    max_episodes = int(interp[I_MAX_EPISODES])
+    first_stable_ends = int(interp[I_SUCCESS]) == SuccessCriterion.FIRST_STABLE
+    distance = episode_distance(status, rec, interp, p)
+    stable = status == _TIME
+    has_delta = not (e == 0 and int(interp[I_FIRST_DELTA]) == FirstDelta.SKIP)
+    delta = distance - d_prev if has_delta else np.nan
+    if log.shape[0] > 0:
+        log[e, E_ALPHA] = alpha
+        log[e, E_STIFFNESS] = k
+        log[e, E_DISTANCE] = distance
+        log[e, E_DELTA] = delta
+        log[e, E_STABLE] = 1.0 if stable else 0.0
+    out[L_EPISODES] = e + 1
+    out[L_ALPHA] = alpha
+    out[L_STIFFNESS] = k
+    out[L_DISTANCE] = distance
+    if stable and first_stable_ends:
+        return _SUCCESS, alpha, k, distance
+    if e == max_episodes - 1:
+        return (_SUCCESS if stable else _EXHAUSTED), alpha, k, distance
+    if not has_delta:
+        return CONTINUE, alpha, k, distance
+    sign = outcome_sign(delta, interp)
+    if sign == 0:
+        return CONTINUE, alpha, k, distance
+    alternating = int(interp[I_JOINT_UPDATE]) == JointUpdate.ALTERNATING
+    if adapt_angle and not (alternating and adapt_stiffness and e % 2 == 1):
+        scale = RAD_TO_DEG if int(interp[I_ANGLE_UNIT]) == AngleUnit.RADIANS else 1.0
+        alpha = alpha + rule_change(angle_rule, sign, delta, interp, scale, scale)
+    if adapt_stiffness and not (alternating and adapt_angle and e % 2 == 0):
+        fixed = interp[I_STIFFNESS_FACTOR]
+        unfixed = fixed if int(interp[I_UNFIXED_SCALING]) == UnfixedScaling.ALL else 1.0
+        k = k + rule_change(stiffness_rule, sign, delta, interp, fixed, unfixed)
+    if not (interp[I_ALPHA_MIN] <= alpha <= interp[I_ALPHA_MAX]) or not (k > 0.0 and k < np.inf):
+        out[L_ALPHA] = alpha
+        out[L_STIFFNESS] = k
+        return _UNSUITABLE, alpha, k, distance
+    return CONTINUE, alpha, k, distance
+
+
 @_jit
 def lifetime(alpha0, k0, angle_rule, stiffness_rule, adapt_angle, adapt_stiffness,
              interp, p, n_steps, first_status, first_rec, out, log, cache, cache_rec):
@@ -144,62 +236,22 @@ def lifetime(alpha0, k0, angle_rule, stiffness_rule, adapt_angle, adapt_stiffnes
     N_LOG, or 0 rows for none) receives one row per episode; ``cache`` and
     ``cache_rec`` are an episode memo (see :func:`cached_episode`).
     """
-    max_episodes = int(interp[I_MAX_EPISODES])
-    alpha_min = interp[I_ALPHA_MIN]
-    alpha_max = interp[I_ALPHA_MAX]
-    angle_scale = RAD_TO_DEG if int(interp[I_ANGLE_UNIT]) == AngleUnit.RADIANS else 1.0
-    k_fixed_scale = interp[I_STIFFNESS_FACTOR]
-    k_unfixed_scale = k_fixed_scale if int(interp[I_UNFIXED_SCALING]) == UnfixedScaling.ALL else 1.0
-    skip_first = int(interp[I_FIRST_DELTA]) == FirstDelta.SKIP
-    first_stable_ends = int(interp[I_SUCCESS]) == SuccessCriterion.FIRST_STABLE
-    alternating = int(interp[I_JOINT_UPDATE]) == JointUpdate.ALTERNATING
-    record = log.shape[0] > 0
     rec = np.empty(N_OUT)
     alpha = alpha0
     k = k0
     d_prev = 0.0
-    distance = 0.0
-    stable = False
-    for e in range(max_episodes):
+    for e in range(int(interp[I_MAX_EPISODES])):
         if e == 0 and first_status >= 0:
-            status = first_status
-            distance = episode_distance(status, first_rec, interp, p)
+            code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, first_status, first_rec, angle_rule,
+                                                   stiffness_rule, adapt_angle, adapt_stiffness, interp, p,
+                                                   out, log)
         else:
             status = cached_episode(alpha, k, p, n_steps, rec, cache, cache_rec)
-            distance = episode_distance(status, rec, interp, p)
-        stable = status == _TIME
-        has_delta = not (e == 0 and skip_first)
-        delta = distance - d_prev if has_delta else np.nan
-        if record:
-            log[e, E_ALPHA] = alpha
-            log[e, E_STIFFNESS] = k
-            log[e, E_DISTANCE] = distance
-            log[e, E_DELTA] = delta
-            log[e, E_STABLE] = 1.0 if stable else 0.0
-        out[L_EPISODES] = e + 1
-        out[L_ALPHA] = alpha
-        out[L_STIFFNESS] = k
-        out[L_DISTANCE] = distance
-        if stable and first_stable_ends:
-            return _SUCCESS
-        if e == max_episodes - 1:
-            break
-        d_prev = distance
-        if not has_delta:
-            continue
-        sign = outcome_sign(delta, interp)
-        if sign == 0:
-            continue
-        if adapt_angle and not (alternating and adapt_stiffness and e % 2 == 1):
-            alpha = alpha + rule_change(angle_rule, sign, delta, interp, angle_scale, angle_scale)
-        if adapt_stiffness and not (alternating and adapt_angle and e % 2 == 0):
-            k = k + rule_change(stiffness_rule, sign, delta, interp, k_fixed_scale, k_unfixed_scale)
-        if not (alpha_min <= alpha <= alpha_max) or not (k > 0.0 and k < np.inf):
-            out[L_ALPHA] = alpha
-            out[L_STIFFNESS] = k
-            return _UNSUITABLE
-    if stable and not first_stable_ends:
-        return _SUCCESS
+            code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, status, rec, angle_rule,
+                                                   stiffness_rule, adapt_angle, adapt_stiffness, interp, p,
+                                                   out, log)
+        if code != CONTINUE:
+            return code
     return _EXHAUSTED
 
 
