@@ -256,20 +256,14 @@ def _sweep_figures(result, out: Path) -> None:
     from . import paper
     from .baseline import baseline_map
     from .figures import plot_learning_map, plot_rule_sweep, save_figure
-    from .success import SuccessMap
 
     base = baseline_map(result.grid, result.params)
     published = paper.TABLE1 if result.parameter == "angle" else paper.TABLE2
     fig = "fig4" if result.parameter == "angle" else "fig6"
     save_figure(plot_rule_sweep(result, base.success_rate, paper_top=[r for r, _ in published]),
                 out / f"{fig}a_{result.parameter}_sweep.png")
-    i = int(result.ranking()[0])
-    shape = result.grid.shape
-    smap = SuccessMap(result.grid, result.rules[i] if result.parameter == "angle" else None,
-                      result.rules[i] if result.parameter == "stiffness" else None, result.end[i].reshape(shape),
-                      result.episodes[i].reshape(shape), result.alpha[i].reshape(shape),
-                      result.stiffness[i].reshape(shape), result.interpretation, result.params)
-    save_figure(plot_learning_map(smap, base.distance), out / f"{fig}b_{result.parameter}_map.png")
+    save_figure(plot_learning_map(result.success_map(int(result.ranking()[0])), base.distance),
+                out / f"{fig}b_{result.parameter}_map.png")
 
 
 @cli.command()
@@ -307,7 +301,7 @@ def sweep(parameter, out, as_json, **kw):
 def combine(out, as_json, **kw):
     """Best angle + best stiffness rule set (Fig. 7) and the 25 top-5 combinations (Table 3)."""
     from .baseline import baseline_map
-    from .figures import plot_success_map, save_figure
+    from .figures import plot_combination, save_figure
     from .reproduce import combine_from_sweeps
     from .study import COMBINE_DIR, SWEEP_DIRS
     from .sweep import run_sweep
@@ -317,11 +311,8 @@ def combine(out, as_json, **kw):
     result = combine_from_sweeps(out / COMBINE_DIR, sweeps["angle"], sweeps["stiffness"], interp, params, grid)
     base = baseline_map(grid, params)
     for source in ("ours", "paper"):
-        best = result.best_pair(source)
-        ax = plot_success_map(grid.alpha_deg, grid.stiffness, result.success_map(best), base.distance,
-                              title=f"[{best.angle_rule}] + [{best.stiffness_rule}]: {best.success_rate:.2f}%",
-                              background_label="baseline distance D (m)")
-        save_figure(ax, out / COMBINE_DIR / f"fig7_{source}.png")
+        save_figure(plot_combination(result, result.best_pair(source), base.distance),
+                    out / COMBINE_DIR / f"fig7_{source}.png")
     summary = result.summary()
     lines = []
     for source, title in (("paper", "the paper's top-5 lists"), ("ours", "our top-5 lists")):

@@ -144,3 +144,11 @@ def plot_lifetime_on_landscape(alpha_grid: np.ndarray, distance: np.ndarray, sta
     bottom.set_xlabel("episode")
     bottom.set_ylabel("α (deg)")
     return axes
+
+
+def plot_combination(comb, combination, background: np.ndarray, ax=None):
+    """Fig. 7: starts from which an (angle, stiffness) rule-set pair found no stable solution."""
+    return plot_success_map(
+        comb.grid.alpha_deg, comb.grid.stiffness, comb.success_map(combination), background, ax=ax,
+        title=f"[{combination.angle_rule}] + [{combination.stiffness_rule}]: {combination.success_rate:.2f}%",
+        background_label="baseline distance D (m)")

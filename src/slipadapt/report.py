@@ -43,6 +43,7 @@ def _figures(out: Path, base, sweeps, comb, f5) -> dict[str, str]:
 
     from .figures import (
         plot_baseline,
+        plot_combination,
         plot_learning_map,
         plot_lifetime_on_landscape,
         plot_rule_sweep,
@@ -62,23 +63,9 @@ def _figures(out: Path, base, sweeps, comb, f5) -> dict[str, str]:
         published = paper.TABLE1 if p == "angle" else paper.TABLE2
         save(f"{fig}a_{p}_sweep", plot_rule_sweep(sw, base.success_rate, paper_top=[r for r, _ in published]))
         for tag, index in (("b", int(sw.ranking()[0])), ("b_paper_rule", sw.rules.index(published[0][0]))):
-            from .success import SuccessMap
-
-            smap = SuccessMap(sw.grid, sw.rules[index] if p == "angle" else None,
-                              sw.rules[index] if p == "stiffness" else None, sw.end[index].reshape(sw.grid.shape),
-                              sw.episodes[index].reshape(sw.grid.shape), sw.alpha[index].reshape(sw.grid.shape),
-                              sw.stiffness[index].reshape(sw.grid.shape), sw.interpretation, sw.params)
-            save(f"{fig}{tag}_{p}_map", plot_learning_map(smap, base.distance))
+            save(f"{fig}{tag}_{p}_map", plot_learning_map(sw.success_map(index), base.distance))
     for source in ("ours", "paper"):
-        best = comb.best_pair(source)
-        ax = _axes_map()
-        from .figures import plot_success_map
-
-        ok = comb.success_map(best)
-        plot_success_map(comb.grid.alpha_deg, comb.grid.stiffness, ok, base.distance, ax=ax,
-                         title=f"[{best.angle_rule}] + [{best.stiffness_rule}]: {best.success_rate:.2f}%",
-                         background_label="baseline distance D (m)")
-        save(f"fig7_combined_{source}", ax)
+        save(f"fig7_combined_{source}", plot_combination(comb, comb.best_pair(source), base.distance))
     for tag, life in (("a", f5.successful), ("b", f5.unsuccessful)):
         if life is None:
             continue
@@ -87,12 +74,6 @@ def _figures(out: Path, base, sweeps, comb, f5) -> dict[str, str]:
                                    life, axes=axes)
         save(f"fig5{tag}_lifetime", axes[0])
     return paths
-
-
-def _axes_map():
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(figsize=(7.0, 5.5), layout="constrained")[1]
 
 
 def build_report(out_dir: Path) -> list:

@@ -73,9 +73,16 @@ class SweepResult:
         """The ``n`` best rule sets with their success rates."""
         return [(self.rules[i], float(self.success_rates[i])) for i in self.ranking()[:n]]
 
-    def success_map(self, index: int) -> np.ndarray:
-        """Boolean map (grid.shape) of the successful starts of rule set ``index``."""
-        return (self.end[index] == int(LifetimeEnd.SUCCESS)).reshape(self.grid.shape)
+    def success_map(self, index: int):
+        """The :class:`~slipadapt.success.SuccessMap` of rule set ``index`` (Figs. 4B, 6B)."""
+        from .success import SuccessMap
+
+        shape = self.grid.shape
+        rule = self.rules[index]
+        return SuccessMap(self.grid, rule if self.parameter == "angle" else None,
+                          rule if self.parameter == "stiffness" else None, self.end[index].reshape(shape),
+                          self.episodes[index].reshape(shape), self.alpha[index].reshape(shape),
+                          self.stiffness[index].reshape(shape), self.interpretation, self.params)
 
     def summary(self, baseline_rate: float, n_top: int = 10) -> dict:
         """JSON-ready summary with stable keys."""
