@@ -181,6 +181,6 @@ def calibrate(interpretations: list[Interpretation], params: SLIPParams | None =
     scores = [score(i, params, grid, first)
               for i in tqdm(interpretations, desc="calibrate", unit="reading", disable=not progress)]
     scores = sorted(scores, key=lambda s: s.errors()["all"])
-    for i in tqdm(range(min(full, len(scores))), desc="sweep checks", disable=not progress):
+    for i in tqdm(range(min(full, len(scores))), desc="sweep checks", disable=not progress or full == 0):
         scores[i] = replace(scores[i], sweep=sweep_check(scores[i].interpretation, params, grid, first))
     return scores
