@@ -134,6 +134,15 @@ def rules_options(f):
     return f
 
 
+def study_options(f):
+    """Grid, interpretation and model options together: what every learning result depends on."""
+    return grid_options(interpretation_options(model_options(f)))
+
+
+def _study(kw: dict):
+    return _grid(kw), _interpretation(kw), _params(kw)
+
+
 integrator_option = click.option(
     "--integrator", type=str, default=DEFAULT_INTEGRATOR, show_default=True,
     help=f"Integrator: {' | '.join(INTEGRATORS)}.")
@@ -227,9 +236,7 @@ def lifetime(alpha, stiffness, angle_rule, stiffness_rule, as_json, **kw):
 
 @cli.command()
 @rules_options
-@grid_options
-@interpretation_options
-@model_options
+@study_options
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
               help="Directory for the map of successful starts (PNG).")
 @json_option
@@ -237,7 +244,7 @@ def success(angle_rule, stiffness_rule, out, as_json, **kw):
     """Success rate of one rule set, or one angle/stiffness pair, over the grid (§2.2)."""
     from .success import success_map
 
-    grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
+    grid, interp, params = _study(kw)
     t0 = time.perf_counter()
     smap = success_map(_rule(angle_rule), _rule(stiffness_rule), grid, interp, params)
     seconds = time.perf_counter() - t0
@@ -270,16 +277,14 @@ def _sweep_figures(result, out: Path) -> None:
 @click.argument("parameter", type=click.Choice(["angle", "stiffness"]))
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="Result directory (resumed if it holds an unfinished sweep with the same settings).")
-@grid_options
-@interpretation_options
-@model_options
+@study_options
 @json_option
 def sweep(parameter, out, as_json, **kw):
     """All 800 rule sets of PARAMETER over the grid (§3.2–3.3, Figs. 4 and 6)."""
     from .baseline import baseline_map
     from .sweep import run_sweep
 
-    grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
+    grid, interp, params = _study(kw)
     result = run_sweep(parameter, out, interp, params, grid, progress=True)
     _sweep_figures(result, out)
     summary = result.summary(baseline_map(grid, params).success_rate)
@@ -294,9 +299,7 @@ def sweep(parameter, out, as_json, **kw):
 @cli.command()
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="Result directory; the two sweeps go to OUT/sweep-angle and OUT/sweep-stiffness.")
-@grid_options
-@interpretation_options
-@model_options
+@study_options
 @json_option
 def combine(out, as_json, **kw):
     """Best angle + best stiffness rule set (Fig. 7) and the 25 top-5 combinations (Table 3)."""
@@ -306,7 +309,7 @@ def combine(out, as_json, **kw):
     from .study import COMBINE_DIR, SWEEP_DIRS
     from .sweep import run_sweep
 
-    grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
+    grid, interp, params = _study(kw)
     sweeps = {p: run_sweep(p, out / d, interp, params, grid, progress=True) for p, d in SWEEP_DIRS.items()}
     result = combine_from_sweeps(out / COMBINE_DIR, sweeps["angle"], sweeps["stiffness"], interp, params, grid)
     base = baseline_map(grid, params)
@@ -353,15 +356,13 @@ def calibrate(full, out, as_json, **kw):
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="Directory for every result, the figures and report.md / report.html.")
 @click.option("--skip-calibrate", is_flag=True, help="Do not score the candidate readings (saves ~2 minutes).")
-@grid_options
-@interpretation_options
-@model_options
+@study_options
 @json_option
 def reproduce(out, skip_calibrate, as_json, **kw):
     """Reproduce the whole paper and write a report comparing every number (the main job)."""
     from .reproduce import reproduce as run
 
-    grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
+    grid, interp, params = _study(kw)
     timings = run(out, interp, params, grid, calibrate=not skip_calibrate, progress=True)
     _emit(as_json, {"out": str(out), "seconds": timings, "report": str(out / "report.md")},
           "\n".join([f"  {k:<16} {v:8.1f} s" for k, v in timings.items()]
@@ -383,9 +384,7 @@ def search() -> None:
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="Run the chunks on a local Dask cluster of N worker processes.")
 @click.option("--scheduler", default=None, help="Run the chunks on an existing Dask cluster at tcp://HOST:PORT.")
-@grid_options
-@interpretation_options
-@model_options
+@study_options
 @json_option
 def combined(out, sample, seed, chunk_pairs, workers, scheduler, as_json, **kw):
     """Every angle rule set × every stiffness rule set (640,000 pairs, §3.4) over the grid."""
@@ -393,7 +392,7 @@ def combined(out, sample, seed, chunk_pairs, workers, scheduler, as_json, **kw):
 
     if workers is not None and scheduler is not None:
         raise InputError("give --workers or --scheduler, not both")
-    grid, interp, params = _grid(kw), _interpretation(kw), _params(kw)
+    grid, interp, params = _study(kw)
     if workers is None and scheduler is None:
         result = run_search(out, interp, params, grid, sample, seed, chunk_pairs, progress=True)
     else:
