@@ -36,6 +36,8 @@ SUMMARY = "search.json"
 FORMAT = 1
 TOP_OUTCOMES = 10
 """Pairs whose per-start outcomes are stored (the best ones)."""
+CHUNK_ORDER_SEED = 20141
+"""Seed of the order in which chunks run (results do not depend on it)."""
 
 
 def pair_indices(sample: int | None, seed: int) -> np.ndarray:
@@ -129,7 +131,10 @@ def run_search(out_dir: Path, interpretation: Interpretation | None = None, para
     out_dir = Path(out_dir)
     store = ChunkStore(out_dir / "chunks", _manifest(pairs, sample, seed, chunk_pairs, interp, params, grid))
     n_chunks = -(-pairs.size // chunk_pairs)
-    todo = [c for c in range(n_chunks) if not store.done(c)]
+    # chunks run in a fixed shuffled order, so that the ETA is not biased by the
+    # cost of the first angle rules and a stopped search is a uniform sample
+    order = np.random.default_rng(CHUNK_ORDER_SEED).permutation(n_chunks)
+    todo = [int(c) for c in order if not store.done(int(c))]
     args = (interp.to_dict(), params.to_dict(), grid.to_dict())
     jobs = [(c, pairs[c * chunk_pairs:(c + 1) * chunk_pairs]) for c in todo]
     t0 = time.perf_counter()
