@@ -3,6 +3,12 @@
 Every lifetime starts with the episode at its start (α0, k0), which is the
 same for every rule set; those first episodes are run once per grid
 (:class:`FirstEpisodes`) and reused.
+
+Two engines give bit-identical results (``tests/test_lanes.py``): ``"lanes"``
+(:mod:`slipadapt.kernels.lanes`, SIMD lanes, the default) and ``"scalar"``
+(:func:`slipadapt.kernels.learning.lifetime_batch`, the readable reference).
+The ``path_length`` reading of D always runs on the scalar engine, because
+the lanes do not track the path.
 """
 
 from __future__ import annotations
@@ -12,11 +18,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from .grid import Grid
-from .interpretation import Interpretation
+from .errors import InputError
+from .interpretation import Distance, Interpretation
 from .kernels.euler import euler_batch
+from .kernels.lanes import lanes_batch
 from .kernels.layout import N_LIFE, N_OUT, N_RULE
 from .kernels.learning import lifetime_batch
 from .params import SLIPParams
+
+
+ENGINES = ("lanes", "scalar")
+"""Lifetime engines of :func:`run_pairs`."""
 
 
 @dataclass(frozen=True)
@@ -40,8 +52,10 @@ class FirstEpisodes:
 
 def run_pairs(angle_rules: np.ndarray, stiffness_rules: np.ndarray, adapt_angle: bool,
               adapt_stiffness: bool, first: FirstEpisodes, interpretation: Interpretation,
-              params: SLIPParams) -> tuple[np.ndarray, np.ndarray]:
+              params: SLIPParams, engine: str = "lanes") -> tuple[np.ndarray, np.ndarray]:
     """Run lifetimes for every pair r = (angle_rules[r], stiffness_rules[r]) from every start.
+
+    ``engine`` is one of :data:`ENGINES`; both give the same results.
 
     Returns (status, out): :class:`~slipadapt.status.LifetimeEnd` codes of
     shape (n_pairs, n_starts) and records (n_pairs, n_starts, N_LIFE).
@@ -53,7 +67,13 @@ def run_pairs(angle_rules: np.ndarray, stiffness_rules: np.ndarray, adapt_angle:
     n_pairs, n_starts = angle_rules.shape[0], first.alpha0.size
     status = np.empty((n_pairs, n_starts), np.int64)
     out = np.empty((n_pairs, n_starts, N_LIFE))
-    lifetime_batch(first.alpha0, first.stiffness0, first.status, first.record, angle_rules,
-                   stiffness_rules, adapt_angle, adapt_stiffness, interpretation.as_array(),
-                   params.as_array(), params.n_steps, status, out)
+    if engine not in ENGINES:
+        raise InputError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    if engine == "lanes" and interpretation.distance is not Distance.PATH_LENGTH:
+        kernel = lanes_batch
+    else:
+        kernel = lifetime_batch
+    kernel(first.alpha0, first.stiffness0, first.status, first.record, angle_rules, stiffness_rules,
+           adapt_angle, adapt_stiffness, interpretation.as_array(), params.as_array(), params.n_steps,
+           status, out)
     return status, out

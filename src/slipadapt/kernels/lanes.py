@@ -1,0 +1,334 @@
+"""Lifetimes in SIMD lanes: :data:`LANES` starts advance together, one episode per lane.
+
+The scalar kernel (:func:`~slipadapt.kernels.learning.lifetime_batch`) runs
+one start's lifetimes, rule pair after rule pair, through one episode memo.
+Here a task keeps :data:`LANES` starts in flight, each in its own lane with
+its own memo, and works through them exactly as the scalar kernel would:
+same pairs in the same order, same memo hits. Only the episodes the memo
+cannot serve are simulated, and those run in lanes: every lane holds one
+episode in a column of a (state, lane) array, and :func:`advance` steps all
+lanes with branch-free code that the compiler vectorises across lanes.
+Between bursts of :data:`SYNC_STEPS` steps, lanes whose episode ended go
+through the learning step (:func:`~slipadapt.kernels.learning.after_episode`,
+the same code as the scalar path) until they need a new episode, begin the
+next pair, or take the next start from the task's queue. When the queue is
+empty and fewer than :data:`DRAIN_LANES` lanes are still busy, the rest of
+their work runs on the scalar kernel, which is faster than a mostly idle
+vector.
+
+Each lane performs exactly the floating-point operations of
+:func:`~slipadapt.kernels.euler._step` in the same order (selects replace
+branches; no fused multiply-adds), so results are bit for bit those of the
+scalar kernel (``tests/test_lanes.py``). The horizontal path length is not
+tracked, since that accumulator stops the compiler from vectorising the lane
+loop; :func:`slipadapt.batch.run_pairs` uses the scalar kernel for the
+``path_length`` reading of D.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+from numba import types
+from numba.typed import Dict, List
+
+from ..status import EpisodeEnd
+from .euler import DEG
+from .layout import (
+    N_LOG,
+    N_OUT,
+    O_DISTANCE,
+    O_DURATION,
+    O_FOOT_X,
+    O_PATH,
+    O_STANCE,
+    O_STANCE_PHASES,
+    O_STEPS,
+    O_VX,
+    O_VY,
+    O_X,
+    O_Y,
+    P_DT,
+    P_GRAVITY,
+    P_MASS,
+    P_REST_LENGTH,
+    P_VX0,
+    P_VY0,
+    P_X0,
+    P_Y0,
+)
+from .learning import _KEY, CACHE_ROWS, CONTINUE, after_episode, cached_episode, lifetime
+
+LANES = 16
+"""Starts in flight per task (one AVX-512 register holds 8 float64; 16 measured fastest)."""
+SYNC_STEPS = 32
+"""Euler steps between checks for finished lanes."""
+DRAIN_LANES = 6
+"""Below this many busy lanes, with no start left to take, the task finishes on the scalar kernel."""
+TASKS = 16
+"""Tasks a batch is split into (starts interleaved), handed to threads one at a time."""
+
+# rows of the lane state array
+S_X, S_Y, S_VX, S_VY, S_STANCE, S_FOOT, S_LEG, S_W, S_YTD, S_FDX = range(10)
+S_RUN, S_STEPS, S_FELL, S_TOUCH = range(10, 14)
+N_STATE = 14
+
+_TIME = int(EpisodeEnd.TIME)
+_FALL = int(EpisodeEnd.FALL)
+_jit = nb.njit(cache=True, error_model="numpy")
+
+
+@_jit
+def advance(S, n_sync, l0, g, dt, n_steps):
+    """Advance every running lane of ``S`` by up to ``n_sync`` Euler steps (§2.1).
+
+    The lane loop reads every value into a local first and writes back with
+    selects; its bound is read from the array, not a constant, so that the
+    compiler vectorises the lane loop instead of unrolling it.
+    """
+    n_lanes = S.shape[1]
+    for _ in range(n_sync):
+        for j in range(n_lanes):
+            x = S[S_X, j]
+            y = S[S_Y, j]
+            vx = S[S_VX, j]
+            vy = S[S_VY, j]
+            st = S[S_STANCE, j]
+            foot = S[S_FOOT, j]
+            leg = S[S_LEG, j]
+            w = S[S_W, j]
+            y_td = S[S_YTD, j]
+            foot_dx = S[S_FDX, j]
+            run = S[S_RUN, j] > 0.0
+            steps = S[S_STEPS, j]
+            fell = S[S_FELL, j]
+            touches = S[S_TOUCH, j]
+            stance = st > 0.0
+            s = w * (l0 - leg) / leg
+            ax = s * (x - foot) if stance else 0.0
+            ay = s * y - g if stance else -g
+            xn = x + dt * vx
+            yn = y + dt * vy
+            vxn = vx + dt * ax
+            vyn = vy + dt * ay
+            down = yn < 0.0
+            touch = (~stance) & (y > y_td) & (yn <= y_td)
+            foot_n = xn + foot_dx if touch else foot
+            dx = xn - foot_n
+            leg_n = math.sqrt(dx * dx + yn * yn)
+            lift = stance & (leg_n >= l0)
+            stance_n = (stance & ~lift) | touch
+            go = run & ~down
+            S[S_X, j] = xn if run else x
+            S[S_Y, j] = yn if run else y
+            S[S_VX, j] = vxn if run else vx
+            S[S_VY, j] = vyn if run else vy
+            S[S_FOOT, j] = foot_n if go else foot
+            S[S_LEG, j] = leg_n if go else leg
+            S[S_STANCE, j] = (1.0 if stance_n else 0.0) if go else st
+            S[S_TOUCH, j] = touches + 1.0 if (go & touch) else touches
+            steps_n = steps + 1.0 if run else steps
+            S[S_STEPS, j] = steps_n
+            S[S_FELL, j] = 1.0 if (run & down) else fell
+            S[S_RUN, j] = 1.0 if (go & (steps_n < n_steps)) else 0.0
+
+
+@_jit
+def start_episode(S, j, alpha_deg, stiffness, p):
+    """Put a new episode at (α in degrees, k in N/m) from the start state of ``p`` into lane ``j``."""
+    l0 = p[P_REST_LENGTH]
+    a = alpha_deg * DEG
+    S[S_X, j] = p[P_X0]
+    S[S_Y, j] = p[P_Y0]
+    S[S_VX, j] = p[P_VX0]
+    S[S_VY, j] = p[P_VY0]
+    S[S_STANCE, j] = 0.0
+    S[S_FOOT, j] = np.nan
+    S[S_LEG, j] = l0
+    S[S_W, j] = stiffness / p[P_MASS]
+    S[S_YTD, j] = l0 * math.sin(a)
+    S[S_FDX, j] = l0 * math.cos(a)
+    S[S_RUN, j] = 1.0
+    S[S_STEPS, j] = 0.0
+    S[S_FELL, j] = 0.0
+    S[S_TOUCH, j] = 0.0
+
+
+@_jit
+def finish_episode(S, j, dt, rec):
+    """Write lane ``j``'s finished episode as an :func:`euler_episode` record; return its status."""
+    rec[O_DISTANCE] = S[S_X, j]
+    rec[O_DURATION] = S[S_STEPS, j] * dt
+    rec[O_STEPS] = S[S_STEPS, j]
+    rec[O_STANCE_PHASES] = S[S_TOUCH, j]
+    rec[O_X] = S[S_X, j]
+    rec[O_Y] = S[S_Y, j]
+    rec[O_VX] = S[S_VX, j]
+    rec[O_VY] = S[S_VY, j]
+    rec[O_STANCE] = S[S_STANCE, j]
+    rec[O_FOOT_X] = S[S_FOOT, j]
+    rec[O_PATH] = np.nan
+    return _FALL if S[S_FELL, j] > 0.0 else _TIME
+
+
+@_jit
+def _remember(cache, cache_rec, alpha, k, rec, status):
+    row = len(cache)
+    if row < cache_rec.shape[0]:
+        cache[(alpha, k)] = row
+        cache_rec[row, :N_OUT] = rec
+        cache_rec[row, N_OUT] = status
+
+
+@_jit
+def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
+              adapt_stiffness, interp, p, n_steps, cache_rows, status, out):
+    """Every lifetime (all rule pairs) of the given ``starts``, in lanes.
+
+    Writes ``status[r, s]`` and ``out[r, s]`` for every pair r and start s in
+    ``starts``, exactly as :func:`~slipadapt.kernels.learning.lifetime_batch`.
+    """
+    n_pairs = angle_rules.shape[0]
+    S = np.zeros((N_STATE, LANES))
+    start = np.full(LANES, -1, np.int64)  # the lane's start, -1 once it has none
+    pair = np.zeros(LANES, np.int64)  # the lane's current rule pair
+    episode = np.zeros(LANES, np.int64)  # the lane's current episode, 0-based
+    alpha = np.zeros(LANES)
+    k = np.zeros(LANES)
+    d_prev = np.zeros(LANES)
+    ready = np.full(LANES, -1, np.int64)  # status of the lane's finished episode, -1: begin a lifetime
+    busy = np.zeros(LANES, np.bool_)  # the lane is simulating an episode
+    recs = np.empty((LANES, N_OUT))
+    caches = List()
+    for _ in range(LANES):
+        caches.append(Dict.empty(key_type=_KEY, value_type=types.int64))
+    cache_recs = np.empty((LANES, cache_rows, N_OUT + 1))
+    no_log = np.empty((0, N_LOG))
+    l0, g, dt = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT]
+    n_steps_f = float(n_steps)
+    queue = 0
+    running = 0
+    for j in range(LANES):
+        if queue < starts.shape[0]:
+            start[j] = starts[queue]
+            queue += 1
+            pair[j] = -1
+    while True:
+        for j in range(LANES):
+            if busy[j] or start[j] < 0:
+                continue
+            st = ready[j]
+            ready[j] = -1
+            while True:
+                s = start[j]
+                if st < 0:  # begin the lane's next lifetime with its stored first episode
+                    pair[j] += 1
+                    if pair[j] == n_pairs:
+                        if queue == starts.shape[0]:
+                            start[j] = -1
+                            break
+                        start[j] = starts[queue]
+                        queue += 1
+                        s = start[j]
+                        pair[j] = 0
+                        caches[j] = Dict.empty(key_type=_KEY, value_type=types.int64)
+                    episode[j] = 0
+                    alpha[j] = alpha0[s]
+                    k[j] = k0[s]
+                    d_prev[j] = 0.0
+                    st = first_status[s]
+                    recs[j, :] = first_rec[s]
+                r = pair[j]
+                code, a, kk, d = after_episode(episode[j], alpha[j], k[j], d_prev[j], st, recs[j],
+                                               angle_rules[r], stiffness_rules[r], adapt_angle,
+                                               adapt_stiffness, interp, p, out[r, s], no_log)
+                if code != CONTINUE:
+                    status[r, s] = code
+                    st = -1
+                    continue
+                episode[j] += 1
+                alpha[j] = a
+                k[j] = kk
+                d_prev[j] = d
+                cache = caches[j]
+                key = (a, kk)
+                if key in cache:
+                    row = cache[key]
+                    recs[j, :] = cache_recs[j, row, :N_OUT]
+                    st = int(cache_recs[j, row, N_OUT])
+                    continue
+                start_episode(S, j, a, kk, p)
+                busy[j] = True
+                running += 1
+                break
+        if running == 0:
+            break
+        if queue == starts.shape[0] and running < DRAIN_LANES:
+            for j in range(LANES):
+                if busy[j]:
+                    _drain(j, start[j], pair[j], episode[j], alpha[j], k[j], d_prev[j], alpha0, k0,
+                           first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
+                           adapt_stiffness, interp, p, n_steps, caches[j], cache_recs[j], status, out)
+            break
+        advance(S, SYNC_STEPS, l0, g, dt, n_steps_f)
+        for j in range(LANES):
+            if busy[j] and S[S_RUN, j] == 0.0:
+                st = finish_episode(S, j, dt, recs[j])
+                busy[j] = False
+                running -= 1
+                ready[j] = st
+                _remember(caches[j], cache_recs[j], alpha[j], k[j], recs[j], st)
+
+
+@_jit
+def _drain(j, s, r, e, alpha, k, d_prev, alpha0, k0, first_status, first_rec, angle_rules,
+           stiffness_rules, adapt_angle, adapt_stiffness, interp, p, n_steps, cache, cache_rec, status,
+           out):
+    """Finish lane ``j`` on the scalar kernel: its episode ``e`` at (α, k) of pair ``r``, then the rest."""
+    no_log = np.empty((0, N_LOG))
+    rec = np.empty(N_OUT)
+    while True:
+        st = cached_episode(alpha, k, p, n_steps, rec, cache, cache_rec)
+        code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, st, rec, angle_rules[r],
+                                               stiffness_rules[r], adapt_angle, adapt_stiffness, interp, p,
+                                               out[r, s], no_log)
+        if code != CONTINUE:
+            status[r, s] = code
+            break
+        e += 1
+    for q in range(r + 1, angle_rules.shape[0]):
+        status[q, s] = lifetime(alpha0[s], k0[s], angle_rules[q], stiffness_rules[q], adapt_angle,
+                                adapt_stiffness, interp, p, n_steps, first_status[s], first_rec[s], out[q, s],
+                                no_log, cache, cache_rec)
+
+
+@nb.njit(cache=True, parallel=True, error_model="numpy")
+def _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
+                 adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, status, out):
+    for t in nb.prange(tasks.shape[0]):
+        lane_task(tasks[t, :n_task_starts[t]], alpha0, k0, first_status, first_rec, angle_rules,
+                  stiffness_rules, adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, status, out)
+
+
+def lanes_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
+                adapt_stiffness, interp, p, n_steps, status, out, cache_rows=CACHE_ROWS):
+    """Drop-in for :func:`~slipadapt.kernels.learning.lifetime_batch` that simulates in lanes.
+
+    The starts are dealt round-robin into :data:`TASKS` tasks, run in
+    parallel, one task per thread at a time. Results do not depend on the
+    number of threads or tasks, or on ``cache_rows`` (at least 1 row is used).
+    """
+    n = alpha0.shape[0]
+    n_tasks = max(min(TASKS, n), 1)
+    width = -(-n // n_tasks)
+    tasks = np.full((n_tasks, width), -1, np.int64)
+    n_task_starts = np.zeros(n_tasks, np.int64)
+    for t in range(n_tasks):
+        mine = np.arange(t, n, n_tasks, dtype=np.int64)
+        tasks[t, :mine.size] = mine
+        n_task_starts[t] = mine.size
+    with nb.parallel_chunksize(1):
+        _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
+                     adapt_angle, adapt_stiffness, interp, p, n_steps, max(int(cache_rows), 1), status, out)

@@ -1,0 +1,102 @@
+"""The SIMD-lane engine gives bit for bit the results of the scalar reference kernels."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_learning import OPTION
+
+from slipadapt import SLIPParams
+from slipadapt.batch import ENGINES, FirstEpisodes, run_pairs
+from slipadapt.errors import InputError
+from slipadapt.grid import Grid
+from slipadapt.interpretation import DEFAULT, PAPER_LITERAL, Distance, Interpretation
+from slipadapt.kernels.euler import euler_episode
+from slipadapt.kernels.lanes import LANES, N_STATE, S_RUN, TASKS, advance, finish_episode, lanes_batch, start_episode
+from slipadapt.kernels.layout import N_LIFE, N_OUT, O_PATH, P_DT, P_GRAVITY, P_REST_LENGTH
+from slipadapt.kernels.learning import CACHE_ROWS, lifetime_batch
+from slipadapt.rules import all_rule_sets, rules_array
+
+RULES = rules_array(all_rule_sets())
+
+
+def lane_episodes(alphas, ks, params):
+    """Run one episode per lane through start_episode/advance/finish_episode."""
+    p = params.as_array()
+    S = np.zeros((N_STATE, len(alphas)))
+    for j, (a, k) in enumerate(zip(alphas, ks)):
+        start_episode(S, j, a, k, p)
+    while (S[S_RUN] > 0).any():
+        advance(S, 7, p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT], float(params.n_steps))
+    recs = np.empty((len(alphas), N_OUT))
+    status = [finish_episode(S, j, p[P_DT], recs[j]) for j in range(len(alphas))]
+    return status, recs
+
+
+@settings(max_examples=30, deadline=None)
+@given(alphas=st.lists(st.floats(15.0, 89.0), min_size=1, max_size=20),
+       k=st.floats(1000.0, 80000.0), duration=st.sampled_from([0.5, 3.0, 10.0]))
+def test_lane_episodes_match_the_scalar_kernel(alphas, k, duration):
+    params = SLIPParams(duration=duration)
+    ks = [k * (1 + 0.1 * j) for j in range(len(alphas))]
+    status, recs = lane_episodes(alphas, ks, params)
+    for j, (a, kj) in enumerate(zip(alphas, ks)):
+        ref = np.empty(N_OUT)
+        assert status[j] == euler_episode(a, kj, params.as_array(), params.n_steps, ref)
+        keep = np.arange(N_OUT) != O_PATH  # lanes do not track the path length
+        np.testing.assert_array_equal(recs[j][keep], ref[keep])
+
+
+def both_engines(angle_rules, stiffness_rules, adapt_angle, adapt_stiffness, grid, interp, params, rows):
+    first = FirstEpisodes.run(grid, params)
+    args = (first.alpha0, first.stiffness0, first.status, first.record, angle_rules, stiffness_rules,
+            adapt_angle, adapt_stiffness, interp.as_array(), params.as_array(), params.n_steps)
+    shape = (angle_rules.shape[0], grid.size)
+    s1, o1 = np.empty(shape, np.int64), np.empty(shape + (N_LIFE,))
+    s2, o2 = np.empty(shape, np.int64), np.empty(shape + (N_LIFE,))
+    lifetime_batch(*args, s1, o1, cache_rows=rows)
+    lanes_batch(*args, s2, o2, cache_rows=rows)
+    return (s1, o1), (s2, o2)
+
+
+@settings(max_examples=25, deadline=None)
+@given(opt=OPTION, n_alpha=st.integers(1, 9), n_stiffness=st.integers(1, 6),
+       picks=st.lists(st.integers(0, 799), min_size=1, max_size=5),
+       adapt=st.sampled_from([(True, False), (False, True), (True, True)]),
+       rows=st.sampled_from([0, 1, 5, CACHE_ROWS]))
+def test_lanes_match_the_scalar_batch(opt, n_alpha, n_stiffness, picks, adapt, rows):
+    opt = dict(opt, distance=Distance.NOMINAL if opt["distance"] is Distance.PATH_LENGTH else opt["distance"])
+    interp = Interpretation(max_episodes=12, **opt)
+    grid = Grid(alpha_min=30.0, alpha_max=85.0, n_alpha=n_alpha, stiffness_min=5000.0, n_stiffness=n_stiffness)
+    picks = np.array(picks)
+    ref, got = both_engines(RULES[picks], RULES[picks[::-1]], *adapt, grid, interp, SLIPParams(duration=2.0), rows)
+    np.testing.assert_array_equal(got[0], ref[0])
+    np.testing.assert_array_equal(got[1], ref[1])
+
+
+@pytest.mark.parametrize("interp", [DEFAULT, PAPER_LITERAL], ids=["default", "literal"])
+def test_lanes_match_with_full_queues_and_drain(interp):
+    # more starts than TASKS × LANES, so lanes take new starts from the queue
+    grid = Grid(n_alpha=20, n_stiffness=15)
+    assert grid.size > TASKS * LANES
+    picks = np.array([3, 150, 420, 611, 799])
+    ref, got = both_engines(RULES[picks], RULES[picks[::-1]], True, True, grid, interp,
+                            SLIPParams(duration=3.0), CACHE_ROWS)
+    np.testing.assert_array_equal(got[0], ref[0])
+    np.testing.assert_array_equal(got[1], ref[1])
+    assert len(np.unique(ref[0])) > 1  # the case is not trivially all one outcome
+
+
+def test_run_pairs_engines_agree_and_path_length_uses_the_scalar_kernel():
+    grid = Grid(n_alpha=5, n_stiffness=4)
+    params = SLIPParams(duration=2.0)
+    first = FirstEpisodes.run(grid, params)
+    rules = RULES[::160]
+    for interp in (DEFAULT, DEFAULT.replace(distance=Distance.PATH_LENGTH)):
+        lanes = run_pairs(rules, rules, True, True, first, interp, params, engine="lanes")
+        scalar = run_pairs(rules, rules, True, True, first, interp, params, engine="scalar")
+        np.testing.assert_array_equal(lanes[0], scalar[0])
+        np.testing.assert_array_equal(lanes[1], scalar[1])
+    assert ENGINES == ("lanes", "scalar")
+    with pytest.raises(InputError, match="engine must be one of"):
+        run_pairs(rules, rules, True, True, first, DEFAULT, params, engine="gpu")
