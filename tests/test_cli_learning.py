@@ -62,6 +62,30 @@ def test_combine_and_reproduce_small_grid(tmp_path):
         assert needle in report
     assert (tmp_path / "r" / "report.html").read_text().startswith("<!DOCTYPE html>")
     assert (tmp_path / "r" / "figures" / "fig4a_angle_sweep.png").exists()
+    assert "Not run." in report.split("Beyond the paper")[1]
+    # a combined search stored in the study directory joins the report
+    r = run("search", "combined", "--out", str(tmp_path / "r" / "search-combined"), "--sample", "300",
+            "--seed", "3", *SMALL)
+    assert r.returncode == 0, r.stderr
+    r = run("report", "--out", str(tmp_path / "r"), "--json")
+    assert r.returncode == 0, r.stderr
+    section = (tmp_path / "r" / "report.md").read_text().split("Beyond the paper")[1]
+    assert "uniform random sample of 300 of the 640,000 pairs" in section
+    assert "Table 3 over the whole search" in section and "paper's Table 3 pairs" in section
+    assert (tmp_path / "r" / "figures" / "search_table.png").exists()
+    # a search made with another reading is not mixed into the report
+    r = run("search", "combined", "--out", str(tmp_path / "r2"), "--sample", "20", "--literal", *SMALL)
+    assert r.returncode == 0, r.stderr
+    (tmp_path / "r" / "search-combined").rename(tmp_path / "old")
+    (tmp_path / "r2").rename(tmp_path / "r" / "search-combined")
+    assert run("report", "--out", str(tmp_path / "r")).returncode == 0
+    assert "another interpretation" in (tmp_path / "r" / "report.md").read_text()
+
+
+def test_report_refuses_a_directory_without_a_study(tmp_path):
+    r = run("report", "--out", str(tmp_path))
+    assert r.returncode == 2
+    assert "not a finished `slipadapt reproduce` directory" in r.stderr and "Traceback" not in r.stderr
 
 
 @pytest.mark.parametrize("args", [

@@ -356,17 +356,35 @@ def calibrate(full, out, as_json, **kw):
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="Directory for every result, the figures and report.md / report.html.")
 @click.option("--skip-calibrate", is_flag=True, help="Do not score the candidate readings (saves ~2 minutes).")
+@click.option("--search", "with_search", is_flag=True,
+              help="Also run (or resume) the combined search over all 640,000 pairs (hours; see docs/benchmarks.md).")
 @study_options
 @json_option
-def reproduce(out, skip_calibrate, as_json, **kw):
+def reproduce(out, skip_calibrate, with_search, as_json, **kw):
     """Reproduce the whole paper and write a report comparing every number (the main job)."""
     from .reproduce import reproduce as run
 
     grid, interp, params = _study(kw)
-    timings = run(out, interp, params, grid, calibrate=not skip_calibrate, progress=True)
+    timings = run(out, interp, params, grid, calibrate=not skip_calibrate, search=with_search, progress=True)
     _emit(as_json, {"out": str(out), "seconds": timings, "report": str(out / "report.md")},
           "\n".join([f"  {k:<16} {v:8.1f} s" for k, v in timings.items()]
                     + [f"report: {out / 'report.md'} and {out / 'report.html'}"]))
+
+
+@cli.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="A directory written by `slipadapt reproduce`.")
+@json_option
+def report(out, as_json):
+    """Rewrite report.md / report.html from the results stored in a reproduce directory (no simulation)."""
+    from .report import write_report
+    from .study import BASELINE_DIR, COMBINE_DIR, FIG5_DIR, SWEEP_DIRS
+
+    missing = [d for d in (BASELINE_DIR, *SWEEP_DIRS.values(), COMBINE_DIR, FIG5_DIR) if not (out / d).is_dir()]
+    if missing:
+        raise InputError(f"{out} is not a finished `slipadapt reproduce` directory (missing: {', '.join(missing)})")
+    md, page = write_report(out)
+    _emit(as_json, {"report": str(md), "html": str(page)}, f"report: {md} and {page}")
 
 
 @cli.group()

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .rules import all_rule_sets
+
 PINK = "#ff4fa3"
 """Colour of the paper's "no stable solution from this start" dots."""
 
@@ -152,3 +154,43 @@ def plot_combination(comb, combination, background: np.ndarray, ax=None):
         comb.grid.alpha_deg, comb.grid.stiffness, comb.success_map(combination), background, ax=ax,
         title=f"[{combination.angle_rule}] + [{combination.stiffness_rule}]: {combination.success_rate:.2f}%",
         background_label="baseline distance D (m)")
+
+
+def _column_ticks(axis, n: int = 800) -> None:
+    rules = all_rule_sets()
+    cols = np.array([r.column for r in rules[:n]])
+    starts = [int(np.argmax(cols == c)) for c in range(8)]
+    centres = [(a + b) / 2 for a, b in zip(starts, starts[1:] + [n])]
+    axis.set_ticks(centres, COLUMN_LABELS)
+
+
+def plot_search_table(search, ax=None):
+    """The combined search as an image: success rate of every (angle, stiffness) rule-set pair.
+
+    Rows are angle rule sets, columns stiffness rule sets, both in the order
+    of :func:`~slipadapt.rules.all_rule_sets` (8 blocks of 100 by R1–R3);
+    pairs not searched are blank.
+    """
+    ax = _axes(ax)
+    image = ax.imshow(search.as_table(), cmap="viridis", vmin=0, vmax=100, origin="lower",
+                      interpolation="nearest", aspect="equal")
+    ax.figure.colorbar(image, ax=ax, label="success rate (%)")
+    _column_ticks(ax.xaxis)
+    _column_ticks(ax.yaxis)
+    ax.set_xlabel("stiffness rule set (R1, R2, R3; then R4, R5)")
+    ax.set_ylabel("angle rule set (R1, R2, R3; then R4, R5)")
+    ax.set_title(f"combined search: {search.pair.size:,} pairs × {search.grid.size} starts")
+    return ax
+
+
+def plot_search_histogram(search, marks: dict[str, float], ax=None):
+    """Distribution of the pairs' success rates, with reference rates (label → %) as vertical lines."""
+    ax = _axes(ax)
+    ax.hist(search.success_rates, bins=np.arange(0, 101, 1.0), color="tab:blue")
+    ax.set_yscale("log")
+    for (label, rate), colour in zip(marks.items(), ("red", "black", "tab:orange", "tab:green", "tab:purple")):
+        ax.axvline(rate, color=colour, lw=1.2, label=f"{label}: {rate:.2f}%")
+    ax.set_xlabel("success rate (%)")
+    ax.set_ylabel("rule-set pairs")
+    ax.legend(fontsize="small", loc="upper left")
+    return ax

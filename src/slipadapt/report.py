@@ -21,6 +21,7 @@ from .study import (
     COMBINE_DIR,
     FIG5_DIR,
     FIGURES_DIR,
+    SEARCH_DIR,
     SWEEP_DIRS,
     TIMINGS,
 )
@@ -191,6 +192,8 @@ def build_report(out_dir: Path) -> list:
           Image(figs["fig7_combined_paper"], f"Fig. 7 (ours) for the paper's pair: {fig7.success_rate:.2f}%."),
           Image(figs["fig7_combined_ours"], f"Fig. 7 for our best pair: {our_best.success_rate:.2f}%.")]
 
+    b += _search_section(out, sweeps, base, comb, interp)
+
     if calibration:
         b += [Heading("Calibration: which reading reproduces the paper?"),
               Paragraph("Each row is one candidate reading, scored by the mean absolute gap (percentage points) to "
@@ -205,6 +208,89 @@ def build_report(out_dir: Path) -> list:
         b += [Heading("How long each part took"),
               Table(("part", "seconds"), tuple((k, f"{v:.1f}") for k, v in timings.items()))]
     return b
+
+
+def _search_section(out: Path, sweeps, base, comb, interp) -> list:
+    """Beyond §3.4: the combined search over all 640,000 pairs, if ``out/search-combined`` holds one."""
+    from .search import SUMMARY, load_search
+
+    where = out / SEARCH_DIR
+    b = [Heading("Beyond the paper: every angle rule set × every stiffness rule set")]
+    if not (where / SUMMARY).exists():
+        return b + [Paragraph(f"Not run. The paper tested 25 of the 640,000 pairs (§3.4: testing all "
+                              f"'would take just under 1 year'). Run `slipadapt search combined --out "
+                              f"{where}` (resumable; docs/benchmarks.md gives its time on our machine), "
+                              f"then `slipadapt report --out {out}`.")]
+    search = load_search(where)
+    if search.interpretation != interp or search.grid != base.grid:
+        return b + [Paragraph(f"{where} holds a search made with another interpretation or grid than this "
+                              "study; it is not shown.")]
+    full = search.pair.size == 640_000
+    scope = "all 640,000 pairs" if full else f"a uniform random sample of {search.pair.size:,} of the 640,000 pairs"
+    rank_in = {p: {int(i): n + 1 for n, i in enumerate(sweeps[p].ranking())} for p in sweeps}
+    index = {p: {r: i for i, r in enumerate(sweeps[p].rules)} for p in sweeps}
+    best_single = max(float(sweeps[p].success_rates.max()) for p in sweeps)
+    fig7 = comb.best_pair("paper")
+    order = search.ranking()
+    rates = search.success_rates
+
+    def described(pos):
+        a, s = search.rules(int(pos))
+        return (f"{a} (#{rank_in['angle'][index['angle'][a]]})",
+                f"{s} (#{rank_in['stiffness'][index['stiffness'][s]]})")
+
+    top = []
+    for n, pos in enumerate(order[:10]):
+        a, s = described(pos)
+        published = (f"#{n + 1}: angle #{paper.TABLE3[n][0]} + stiffness #{paper.TABLE3[n][1]}, "
+                     f"{_pct(paper.TABLE3[n][2])}") if n < len(paper.TABLE3) else ""
+        top.append((str(n + 1), a, s, _pct(float(rates[pos])), published))
+    b += [Paragraph(f"The search covers {scope}, each over the {search.grid.size} starts "
+                    f"({search.pair.size * search.grid.size:,} lifetimes), with the interpretation above. "
+                    "A rule set's rank in our own single-parameter sweep is given in brackets."),
+          Heading("Table 3 over the whole search: the best pairs", 3),
+          Table(("rank", "angle rule set (angle sweep rank)", "stiffness rule set (stiffness sweep rank)", "ours",
+                 "paper's Table 3 (25 pairs tested)"), tuple(top))]
+    rows = []
+    for a_rank, s_rank, v in paper.TABLE3:
+        a, s = paper.TABLE1[a_rank - 1][0], paper.TABLE2[s_rank - 1][0]
+        pos = search.position(a, s)
+        rows.append((f"angle #{a_rank} + stiffness #{s_rank}", _pct(v),
+                     "—" if pos is None else _pct(float(rates[pos])),
+                     "not in the sample" if pos is None else f"{search.rank(pos):,}"))
+    best = float(rates[order[0]])
+    beat_single = int((rates > best_single).sum())
+    beat_base = int((rates > base.success_rate).sum())
+    b += [Heading("The paper's Table 3 pairs within the whole search", 3),
+          Table(("pair (paper's ranks)", "paper", "ours", f"our rank of {search.pair.size:,}"), tuple(rows)),
+          Paragraph(f"The best pair reaches {best:.2f}% against {fig7.success_rate:.2f}% for the paper's Fig. 7 pair "
+                    f"in our run (paper: {paper.FIG7_RATE}%, and at most {max(v for *_, v in paper.TABLE3)}% in its "
+                    f"Table 3). {beat_single:,} pairs ({100 * beat_single / search.pair.size:.2f}%) beat the best "
+                    f"single-parameter rule set ({best_single:.2f}%); {beat_base:,} "
+                    f"({100 * beat_base / search.pair.size:.2f}%) beat the baseline ({base.success_rate:.2f}%).")]
+    figs = _search_figures(out, search, {"baseline": base.success_rate, "best single rule set": best_single,
+                                         "paper's Fig. 7 pair (ours)": fig7.success_rate, "best pair": best})
+    b += [Image(figs["search_table"], "Success rate of every searched pair: rows angle rule sets, columns "
+                "stiffness rule sets, in blocks of 100 by R1–R3 (I/D: Increase/Decrease, F/U: Fixed/Unfixed)."),
+          Image(figs["search_histogram"], "How the pairs' success rates are distributed (log scale).")]
+    return b
+
+
+def _search_figures(out: Path, search, marks: dict[str, float]) -> dict[str, str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .figures import plot_search_histogram, plot_search_table, save_figure
+
+    paths = {}
+    _, ax = plt.subplots(figsize=(7.5, 6.5), layout="constrained")
+    save_figure(plot_search_table(search, ax), out / FIGURES_DIR / "search_table.png")
+    paths["search_table"] = f"{FIGURES_DIR}/search_table.png"
+    save_figure(plot_search_histogram(search, marks), out / FIGURES_DIR / "search_histogram.png")
+    paths["search_histogram"] = f"{FIGURES_DIR}/search_histogram.png"
+    return paths
 
 
 def write_report(out_dir: Path) -> tuple[Path, Path]:

@@ -25,6 +25,7 @@ from .study import (
     CALIBRATE_FILE,
     COMBINE_DIR,
     FIG5_DIR,
+    SEARCH_DIR,
     SWEEP_DIRS,
     TIMINGS,
 )
@@ -54,8 +55,11 @@ def combine_from_sweeps(out_dir: Path, angle_sweep, stiffness_sweep, interp, par
 
 def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
               params: SLIPParams | None = None, grid: Grid | None = None,
-              calibrate: bool = True, progress: bool = False) -> dict:
+              calibrate: bool = True, search: bool = False, progress: bool = False) -> dict:
     """Run every part of the study into ``out_dir`` and write ``report.md``/``report.html``.
+
+    ``search`` also runs (or resumes) the combined search over all 640,000
+    pairs (:func:`~slipadapt.search.run_search`, hours), which the report then includes.
 
     Returns the seconds each part took (also stored in ``timings.json``).
     """
@@ -84,6 +88,11 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
                                     out_dir / FIG5_DIR, meta))
     if calibrate:
         timed("calibrate", lambda: run_calibration(out_dir / CALIBRATE_DIR, params, grid, progress=progress))
+    if search:
+        from .search import run_search
+
+        timed("search combined", lambda: run_search(out_dir / SEARCH_DIR, interp, params, grid,
+                                                    progress=progress))
     write_json(out_dir / TIMINGS, timings)
     timed("report", lambda: write_report(out_dir))
     write_json(out_dir / TIMINGS, timings)

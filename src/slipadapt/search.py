@@ -85,6 +85,23 @@ class SearchResult:
         """Positions into ``pair``, best first; ties by pair index."""
         return np.lexsort((self.pair, -self.successes))
 
+    def position(self, angle_rule: RuleSet, stiffness_rule: RuleSet) -> int | None:
+        """Position in ``pair`` of (angle rule set, stiffness rule set); None if it was not searched."""
+        rules = all_rule_sets()
+        p = rules.index(angle_rule) * N_RULES + rules.index(stiffness_rule)
+        i = int(np.searchsorted(self.pair, p))
+        return i if i < self.pair.size and self.pair[i] == p else None
+
+    def rank(self, position: int) -> int:
+        """Rank of the pair at ``position`` among the searched pairs: 1 + the number with more successes."""
+        return 1 + int((self.successes > self.successes[position]).sum())
+
+    def as_table(self) -> np.ndarray:
+        """Success rates (%) as an 800 × 800 array, rows angle rule index, columns stiffness; NaN if not searched."""
+        table = np.full(N_PAIRS, np.nan)
+        table[self.pair] = self.success_rates
+        return table.reshape(N_RULES, N_RULES)
+
     def rules(self, position: int) -> tuple[RuleSet, RuleSet]:
         """(angle rule set, stiffness rule set) of the pair at ``position``."""
         rules = all_rule_sets()
