@@ -11,7 +11,7 @@ from slipadapt.chunkstore import StoreMismatch
 from slipadapt.grid import Grid
 from slipadapt.interpretation import PAPER_LITERAL
 from slipadapt.rules import all_rule_sets
-from slipadapt.search import N_PAIRS, load_search, pair_indices, run_search
+from slipadapt.search import N_PAIRS, _jobs, compute_chunk, load_search, pair_indices, run_search
 from slipadapt.success import success_map
 
 GRID = Grid(n_alpha=6, n_stiffness=5)
@@ -33,6 +33,29 @@ def test_counts_match_independent_success_maps(tmp_path):
     best = result.ranking()[0]
     assert result.top_end.shape == (10, GRID.size)
     assert (result.top_end[0] == 0).sum() == result.successes[best]
+
+
+def test_jobs_group_chunks_of_one_angle_rule_and_cover_each_chunk_once():
+    pairs = np.arange(N_PAIRS, dtype=np.int64)
+    todo = [c for c in range(3200) if c % 7]  # some chunks already done
+    jobs = _jobs(todo, pairs, 200)
+    assert sorted(c for job in jobs for c in job) == todo
+    for job in jobs:
+        assert len({c // 4 for c in job}) == 1  # 200-pair chunks: 4 per angle rule
+    assert jobs != sorted(jobs)  # a shuffled order
+    sample = pair_indices(40, 1)
+    assert all(len(job) == 1 for job in _jobs(list(range(8)), sample, 5))
+
+
+def test_grouped_jobs_give_the_results_of_single_chunks(tmp_path):
+    # a dense sample: many chunks of 3 sorted pairs lie inside one angle rule, so they are grouped
+    grid = Grid(n_alpha=3, n_stiffness=2)
+    result = run_search(tmp_path, grid=grid, sample=2400, seed=4, chunk_pairs=3)
+    assert max(len(j) for j in _jobs(list(range(800)), result.pair, 3)) > 1
+    args = (result.interpretation.to_dict(), {}, grid.to_dict())
+    for c in (0, 17, 399):
+        chunk = compute_chunk(result.pair[c * 3:(c + 1) * 3], *args)
+        np.testing.assert_array_equal(chunk["successes"], result.successes[c * 3:(c + 1) * 3])
 
 
 def test_resume_after_a_kill_loses_and_double_counts_nothing(tmp_path):

@@ -37,7 +37,7 @@ FORMAT = 1
 TOP_OUTCOMES = 10
 """Pairs whose per-start outcomes are stored (the best ones)."""
 CHUNK_ORDER_SEED = 20141
-"""Seed of the order in which chunks run (results do not depend on it)."""
+"""Seed of the order in which jobs of chunks run (results do not depend on it)."""
 
 
 def pair_indices(sample: int | None, seed: int) -> np.ndarray:
@@ -148,27 +148,52 @@ def run_search(out_dir: Path, interpretation: Interpretation | None = None, para
     out_dir = Path(out_dir)
     store = ChunkStore(out_dir / "chunks", _manifest(pairs, sample, seed, chunk_pairs, interp, params, grid))
     n_chunks = -(-pairs.size // chunk_pairs)
-    # chunks run in a fixed shuffled order, so that the ETA is not biased by the
-    # cost of the first angle rules and a stopped search is a uniform sample
-    order = np.random.default_rng(CHUNK_ORDER_SEED).permutation(n_chunks)
-    todo = [int(c) for c in order if not store.done(int(c))]
+    groups = _jobs([c for c in range(n_chunks) if not store.done(c)], pairs, chunk_pairs)
     args = (interp.to_dict(), params.to_dict(), grid.to_dict())
-    jobs = [(c, pairs[c * chunk_pairs:(c + 1) * chunk_pairs]) for c in todo]
+    jobs = [(g[0], np.concatenate([pairs[c * chunk_pairs:(c + 1) * chunk_pairs] for c in g])) for g in groups]
+    members = {g[0]: g for g in groups}
     t0 = time.perf_counter()
     bar = tqdm(total=pairs.size, initial=pairs.size - sum(len(j) for _, j in jobs), unit="pair",
                desc="combined search", disable=not progress, smoothing=0.05)
     if executor is None:
-        finished = ((c, compute_chunk(chunk, *args)) for c, chunk in jobs)
+        finished = ((job, compute_chunk(chunk, *args)) for job, chunk in jobs)
     else:
         finished = executor.map_unordered(compute_chunk, jobs, args)
-    for c, columns in finished:
-        store.write(c, columns)
-        bar.update(len(columns["pair"]))
+    for job, columns in finished:
+        at = 0
+        for c in members[job]:
+            n = min(chunk_pairs, pairs.size - c * chunk_pairs)
+            store.write(c, {k: v[at:at + n] for k, v in columns.items()})
+            at += n
+        bar.update(at)
     bar.close()
     seconds = time.perf_counter() - t0
     result = _assemble(store, n_chunks, pairs, grid, interp, params, seconds)
     _save(result, out_dir, n_results=None if sample is not None else 100)
     return result
+
+
+def _jobs(todo: list[int], pairs: np.ndarray, chunk_pairs: int) -> list[list[int]]:
+    """Group the chunks still to run into jobs, each one kernel call (and one Dask task).
+
+    Chunks whose pairs all share one angle rule join one job, because the
+    episode memo then serves the whole row of stiffness rule sets (about 1.3×
+    fewer episodes to simulate for 800 pairs than for 200); any other chunk is
+    a job of its own. Jobs run in a fixed shuffled order, so that the ETA is
+    not biased by the cost of the first angle rules and a stopped search is
+    close to a uniform sample. Neither choice changes a result.
+    """
+    by_rule: dict[int, list[int]] = {}
+    singles = []
+    for c in todo:
+        rules = pairs[c * chunk_pairs:(c + 1) * chunk_pairs] // N_RULES
+        if rules[0] == rules[-1]:
+            by_rule.setdefault(int(rules[0]), []).append(c)
+        else:
+            singles.append([c])
+    jobs = list(by_rule.values()) + singles
+    order = np.random.default_rng(CHUNK_ORDER_SEED).permutation(len(jobs))
+    return [jobs[i] for i in order]
 
 
 def _assemble(store, n_chunks, pairs, grid, interp, params, seconds) -> SearchResult:
