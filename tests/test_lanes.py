@@ -55,8 +55,11 @@ def both_engines(angle_rules, stiffness_rules, adapt_angle, adapt_stiffness, gri
     s1, o1 = np.empty(shape, np.int64), np.empty(shape + (N_LIFE,))
     s2, o2 = np.empty(shape, np.int64), np.empty(shape + (N_LIFE,))
     lifetime_batch(*args, s1, o1, cache_rows=rows)
-    lanes_batch(*args, s2, o2, cache_rows=rows)
-    return (s1, o1), (s2, o2)
+    stats = lanes_batch(*args, s2, o2, cache_rows=rows)
+    # every episode after the stored first one was either simulated or served by the memo
+    assert stats["simulated_episodes"] + stats["memo_episodes"] == o2[:, :, 0].sum() - o2[:, :, 0].size
+    assert stats["simulated_steps"] >= stats["simulated_episodes"]
+    return (s1, o1), (s2, o2), stats
 
 
 @settings(max_examples=25, deadline=None)
@@ -69,7 +72,8 @@ def test_lanes_match_the_scalar_batch(opt, n_alpha, n_stiffness, picks, adapt, r
     interp = Interpretation(max_episodes=12, **opt)
     grid = Grid(alpha_min=30.0, alpha_max=85.0, n_alpha=n_alpha, stiffness_min=5000.0, n_stiffness=n_stiffness)
     picks = np.array(picks)
-    ref, got = both_engines(RULES[picks], RULES[picks[::-1]], *adapt, grid, interp, SLIPParams(duration=2.0), rows)
+    ref, got, _ = both_engines(RULES[picks], RULES[picks[::-1]], *adapt, grid, interp, SLIPParams(duration=2.0),
+                               rows)
     np.testing.assert_array_equal(got[0], ref[0])
     np.testing.assert_array_equal(got[1], ref[1])
 
@@ -80,8 +84,11 @@ def test_lanes_match_with_full_queues_and_drain(interp):
     grid = Grid(n_alpha=20, n_stiffness=15)
     assert grid.size > TASKS * LANES
     picks = np.array([3, 150, 420, 611, 799])
-    ref, got = both_engines(RULES[picks], RULES[picks[::-1]], True, True, grid, interp,
-                            SLIPParams(duration=3.0), CACHE_ROWS)
+    ref, got, stats = both_engines(RULES[picks], RULES[picks[::-1]], True, True, grid, interp,
+                                   SLIPParams(duration=3.0), CACHE_ROWS)
+    assert stats["simulated_episodes"] > 0
+    if interp is DEFAULT:  # its radian-sized steps revisit (α, k): the lanes' memos serve those
+        assert stats["memo_episodes"] > 0
     np.testing.assert_array_equal(got[0], ref[0])
     np.testing.assert_array_equal(got[1], ref[1])
     assert len(np.unique(ref[0])) > 1  # the case is not trivially all one outcome

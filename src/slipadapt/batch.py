@@ -17,15 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .grid import Grid
 from .errors import InputError
+from .grid import Grid
 from .interpretation import Distance, Interpretation
 from .kernels.euler import euler_batch
 from .kernels.lanes import lanes_batch
 from .kernels.layout import N_LIFE, N_OUT, N_RULE
 from .kernels.learning import lifetime_batch
 from .params import SLIPParams
-
 
 ENGINES = ("lanes", "scalar")
 """Lifetime engines of :func:`run_pairs`."""

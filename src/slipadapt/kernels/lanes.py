@@ -35,7 +35,7 @@ from numba import types
 from numba.typed import Dict, List
 
 from ..status import EpisodeEnd
-from .euler import DEG
+from .euler import DEG, euler_episode
 from .layout import (
     N_LOG,
     N_OUT,
@@ -59,7 +59,7 @@ from .layout import (
     P_X0,
     P_Y0,
 )
-from .learning import _KEY, CACHE_ROWS, CONTINUE, after_episode, cached_episode, lifetime
+from .learning import _KEY, CACHE_ROWS, CONTINUE, after_episode
 
 LANES = 16
 """Starts in flight per task (one AVX-512 register holds 8 float64; 16 measured fastest)."""
@@ -184,11 +184,12 @@ def _remember(cache, cache_rec, alpha, k, rec, status):
 
 @_jit
 def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
-              adapt_stiffness, interp, p, n_steps, cache_rows, status, out):
+              adapt_stiffness, interp, p, n_steps, cache_rows, status, out, stats):
     """Every lifetime (all rule pairs) of the given ``starts``, in lanes.
 
     Writes ``status[r, s]`` and ``out[r, s]`` for every pair r and start s in
-    ``starts``, exactly as :func:`~slipadapt.kernels.learning.lifetime_batch`.
+    ``starts``, exactly as :func:`~slipadapt.kernels.learning.lifetime_batch`,
+    and adds the work done to ``stats`` (see :data:`STATS`).
     """
     n_pairs = angle_rules.shape[0]
     S = np.zeros((N_STATE, LANES))
@@ -258,6 +259,8 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                     row = cache[key]
                     recs[j, :] = cache_recs[j, row, :N_OUT]
                     st = int(cache_recs[j, row, N_OUT])
+                    stats[2] += 1.0
+                    stats[3] += recs[j, O_STEPS]
                     continue
                 start_episode(S, j, a, kk, p)
                 busy[j] = True
@@ -268,9 +271,9 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
         if queue == starts.shape[0] and running < DRAIN_LANES:
             for j in range(LANES):
                 if busy[j]:
-                    _drain(j, start[j], pair[j], episode[j], alpha[j], k[j], d_prev[j], alpha0, k0,
+                    _drain(start[j], pair[j], episode[j], alpha[j], k[j], d_prev[j], alpha0, k0,
                            first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
-                           adapt_stiffness, interp, p, n_steps, caches[j], cache_recs[j], status, out)
+                           adapt_stiffness, interp, p, n_steps, caches[j], cache_recs[j], status, out, stats)
             break
         advance(S, SYNC_STEPS, l0, g, dt, n_steps_f)
         for j in range(LANES):
@@ -279,37 +282,60 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                 busy[j] = False
                 running -= 1
                 ready[j] = st
+                stats[0] += 1.0
+                stats[1] += recs[j, O_STEPS]
                 _remember(caches[j], cache_recs[j], alpha[j], k[j], recs[j], st)
 
 
 @_jit
-def _drain(j, s, r, e, alpha, k, d_prev, alpha0, k0, first_status, first_rec, angle_rules,
-           stiffness_rules, adapt_angle, adapt_stiffness, interp, p, n_steps, cache, cache_rec, status,
-           out):
-    """Finish lane ``j`` on the scalar kernel: its episode ``e`` at (α, k) of pair ``r``, then the rest."""
+def _drain(s, r, e, alpha, k, d_prev, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
+           adapt_angle, adapt_stiffness, interp, p, n_steps, cache, cache_rec, status, out, stats):
+    """Finish a lane's start on the scalar kernel: episode ``e`` at (α, k) of pair ``r``, then the rest.
+
+    The same steps as :func:`~slipadapt.kernels.learning.lifetime` with its
+    memo, written out so that the work done is counted in ``stats``.
+    """
     no_log = np.empty((0, N_LOG))
     rec = np.empty(N_OUT)
+    n_pairs = angle_rules.shape[0]
     while True:
-        st = cached_episode(alpha, k, p, n_steps, rec, cache, cache_rec)
-        code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, st, rec, angle_rules[r],
-                                               stiffness_rules[r], adapt_angle, adapt_stiffness, interp, p,
-                                               out[r, s], no_log)
-        if code != CONTINUE:
-            status[r, s] = code
-            break
+        key = (alpha, k)
+        if key in cache:
+            row = cache[key]
+            rec[:] = cache_rec[row, :N_OUT]
+            st = int(cache_rec[row, N_OUT])
+            stats[2] += 1.0
+            stats[3] += rec[O_STEPS]
+        else:
+            st = euler_episode(alpha, k, p, n_steps, rec)
+            stats[0] += 1.0
+            stats[1] += rec[O_STEPS]
+            _remember(cache, cache_rec, alpha, k, rec, st)
+        code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, st, rec, angle_rules[r], stiffness_rules[r],
+                                               adapt_angle, adapt_stiffness, interp, p, out[r, s], no_log)
         e += 1
-    for q in range(r + 1, angle_rules.shape[0]):
-        status[q, s] = lifetime(alpha0[s], k0[s], angle_rules[q], stiffness_rules[q], adapt_angle,
-                                adapt_stiffness, interp, p, n_steps, first_status[s], first_rec[s], out[q, s],
-                                no_log, cache, cache_rec)
+        while code != CONTINUE:
+            status[r, s] = code
+            r += 1
+            if r == n_pairs:
+                return
+            code, alpha, k, d_prev = after_episode(0, alpha0[s], k0[s], 0.0, first_status[s], first_rec[s],
+                                                   angle_rules[r], stiffness_rules[r], adapt_angle,
+                                                   adapt_stiffness, interp, p, out[r, s], no_log)
+            e = 1
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
 def _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
-                 adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, status, out):
+                 adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, status, out, stats):
     for t in nb.prange(tasks.shape[0]):
         lane_task(tasks[t, :n_task_starts[t]], alpha0, k0, first_status, first_rec, angle_rules,
-                  stiffness_rules, adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, status, out)
+                  stiffness_rules, adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, status, out,
+                  stats[t])
+
+
+STATS = ("simulated_episodes", "simulated_steps", "memo_episodes", "memo_steps")
+"""What :func:`lanes_batch` returns: episodes simulated and their Euler steps, then those the memo served."""
 
 
 def lanes_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
@@ -319,6 +345,8 @@ def lanes_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rule
     The starts are dealt round-robin into :data:`TASKS` tasks, run in
     parallel, one task per thread at a time. Results do not depend on the
     number of threads or tasks, or on ``cache_rows`` (at least 1 row is used).
+    Returns the work done as a dict over :data:`STATS` (the stored first
+    episodes are not counted).
     """
     n = alpha0.shape[0]
     n_tasks = max(min(TASKS, n), 1)
@@ -329,6 +357,8 @@ def lanes_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rule
         mine = np.arange(t, n, n_tasks, dtype=np.int64)
         tasks[t, :mine.size] = mine
         n_task_starts[t] = mine.size
+    stats = np.zeros((n_tasks, len(STATS)))
     with nb.parallel_chunksize(1):
         _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
-                     adapt_angle, adapt_stiffness, interp, p, n_steps, max(int(cache_rows), 1), status, out)
+                     adapt_angle, adapt_stiffness, interp, p, n_steps, max(int(cache_rows), 1), status, out, stats)
+    return dict(zip(STATS, stats.sum(axis=0).tolist()))
