@@ -10,9 +10,11 @@ import sys
 from pathlib import Path
 
 import numba
+import numpy as np
 
 from slipadapt.kernels.euler import euler_batch, euler_episode
-from slipadapt.kernels.layout import O_STEPS
+from slipadapt.kernels.lanes import LANES, N_STATE, S_RUN, S_STEPS, SYNC_STEPS, advance, start_episode
+from slipadapt.kernels.layout import O_STEPS, P_DT, P_GRAVITY, P_REST_LENGTH
 
 
 @numba.njit(cache=True)
@@ -54,3 +56,43 @@ def test_cli_baseline_second_process(benchmark, tmp_path):
     benchmark.pedantic(once, rounds=5, iterations=1)
     print(f"\n`slipadapt baseline --out` end to end, cached compile: "
           f"min {benchmark.stats.stats.min:.2f} s (target <= 3 s)")
+
+
+@numba.njit(cache=True)
+def _lanes_serial(alpha, k, p, n_steps, steps):
+    """The 1600 grid episodes through the lane kernel, 16 at a time (refilled as they end), one core."""
+    S = np.zeros((N_STATE, LANES))
+    owner = np.full(LANES, -1)
+    nxt = 0
+    busy = 0
+    for j in range(LANES):
+        start_episode(S, j, alpha[nxt], k[nxt], p)
+        owner[j] = nxt
+        nxt += 1
+        busy += 1
+    while busy > 0:
+        advance(S, SYNC_STEPS, p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT], float(n_steps))
+        for j in range(LANES):
+            if owner[j] >= 0 and S[S_RUN, j] == 0.0:
+                steps[owner[j]] = S[S_STEPS, j]
+                owner[j] = -1
+                busy -= 1
+                if nxt < alpha.shape[0]:
+                    start_episode(S, j, alpha[nxt], k[nxt], p)
+                    owner[j] = nxt
+                    nxt += 1
+                    busy += 1
+
+
+def test_lane_steps_per_second_one_core(benchmark, grid_inputs):
+    params, alpha, k, status, out = grid_inputs
+    p = params.as_array()
+    steps = np.zeros(alpha.size)
+    _lanes_serial(alpha, k, p, params.n_steps, steps)
+    benchmark.pedantic(_lanes_serial, args=(alpha, k, p, params.n_steps, steps), rounds=20, iterations=1)
+    euler_batch(alpha, k, p, params.n_steps, status, out)
+    np.testing.assert_array_equal(steps, out[:, O_STEPS])  # the same episodes as the scalar kernel
+    rate = steps.sum() / benchmark.stats.stats.min
+    benchmark.extra_info["lane_steps_per_second"] = rate
+    print(f"\nlane kernel ({numba.config.NUMBA_NUM_THREADS} cores available, run on one): {rate:.3e} "
+          f"Euler steps/s over the 1600 baseline episodes")

@@ -1,6 +1,12 @@
-"""Issue 3 speed target: each 800-rule sweep over the 1600 starts in at most 120 s on 2 cores.
+"""Issue 3 and 4 speed targets: each 800-rule sweep over the 1600 starts in at most
+120 s (issue 3) and 45 s (issue 4) on 2 cores, and Euler steps per second on the
+real mix of a sweep (issue 4: at least 1e9 over both cores).
 
-One round each (a sweep is long); the default interpretation, in memory (no store).
+One round each (a sweep is long), in memory (no store), for both engines of
+:func:`slipadapt.batch.run_pairs`. For the lane engine the kernel's own count
+of the work gives two rates: Euler steps simulated per second, and the
+"effective" rate that also counts the episodes the memo served (the steps a
+simulator without the memo would have run).
 Run: ``pytest benchmarks/test_bench_sweep.py --benchmark-only -p no:cacheprovider -o addopts="" -s``.
 """
 
@@ -11,24 +17,43 @@ import pytest
 from slipadapt.batch import FirstEpisodes, run_pairs
 from slipadapt.grid import Grid
 from slipadapt.interpretation import DEFAULT, PAPER_LITERAL
+from slipadapt.kernels.lanes import lanes_batch
+from slipadapt.kernels.layout import N_LIFE
 from slipadapt.params import SLIPParams
 from slipadapt.rules import all_rule_sets, rules_array
 
 
+def _lanes(ar, sr, angle, first, interp, params):
+    n = ar.shape[0]
+    status, out = np.empty((n, first.alpha0.size), np.int64), np.empty((n, first.alpha0.size, N_LIFE))
+    stats = lanes_batch(first.alpha0, first.stiffness0, first.status, first.record, ar, sr, angle, not angle,
+                        interp.as_array(), params.as_array(), params.n_steps, status, out)
+    return stats
+
+
+@pytest.mark.parametrize("engine", ["lanes", "scalar"])
 @pytest.mark.parametrize("reading", ["default", "literal"])
 @pytest.mark.parametrize("parameter", ["angle", "stiffness"])
-def test_sweep_800_rule_sets(benchmark, parameter, reading):
+def test_sweep_800_rule_sets(benchmark, parameter, reading, engine):
     interp = DEFAULT if reading == "default" else PAPER_LITERAL
     params = SLIPParams()
     first = FirstEpisodes.run(Grid(), params)
     rules = rules_array(all_rule_sets())
     zero = np.zeros_like(rules)
     angle = parameter == "angle"
-    run_pairs(rules[:2], zero[:2], angle, not angle, first, interp, params)  # compile outside the timing
-    status, out = benchmark.pedantic(
-        run_pairs, args=(rules if angle else zero, zero if angle else rules, angle, not angle, first, interp, params),
-        rounds=1, iterations=1)
-    episodes = int(out[:, :, 0].sum())
-    benchmark.extra_info.update(episodes=episodes, threads=numba.get_num_threads())
-    print(f"\n{parameter} sweep ({reading} reading): {benchmark.stats.stats.min:.1f} s, "
-          f"{episodes:.3e} episodes in the lifetimes (target <= 120 s)")
+    ar, sr = (rules, zero) if angle else (zero, rules)
+    line = f"\n{parameter} sweep ({reading} reading, {engine} engine, {numba.get_num_threads()} threads): "
+    if engine == "lanes":
+        _lanes(ar[:2], sr[:2], angle, first, interp, params)  # compile outside the timing
+        stats = benchmark.pedantic(_lanes, args=(ar, sr, angle, first, interp, params), rounds=1, iterations=1)
+        t = benchmark.stats.stats.min
+        simulated, effective = stats["simulated_steps"] / t, (stats["simulated_steps"] + stats["memo_steps"]) / t
+        benchmark.extra_info.update(stats, simulated_steps_per_s=simulated, effective_steps_per_s=effective)
+        line += (f"{t:.1f} s; {stats['simulated_episodes']:.3e} episodes simulated ({simulated:.2e} steps/s), "
+                 f"{stats['memo_episodes']:.3e} from the memo (effective {effective:.2e} steps/s)")
+    else:
+        run_pairs(ar[:2], sr[:2], angle, not angle, first, interp, params, engine="scalar")
+        benchmark.pedantic(run_pairs, args=(ar, sr, angle, not angle, first, interp, params),
+                           kwargs={"engine": "scalar"}, rounds=1, iterations=1)
+        line += f"{benchmark.stats.stats.min:.1f} s"
+    print(line + " (targets: <= 120 s, issue 4 <= 45 s)")
