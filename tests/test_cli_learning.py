@@ -67,11 +67,17 @@ def test_combine_and_reproduce_small_grid(tmp_path):
     r = run("search", "combined", "--out", str(tmp_path / "r" / "search-combined"), "--sample", "300",
             "--seed", "3", *SMALL)
     assert r.returncode == 0, r.stderr
+    summary = tmp_path / "r" / "search-combined" / "search.json"
+    summary.rename(tmp_path / "search.json")  # as if the search had been stopped before its end
+    assert run("report", "--out", str(tmp_path / "r")).returncode == 0
+    assert "holds an unfinished search (2 of 2 chunks)" in (tmp_path / "r" / "report.md").read_text()
+    (tmp_path / "search.json").rename(summary)
     r = run("report", "--out", str(tmp_path / "r"), "--json")
     assert r.returncode == 0, r.stderr
     section = (tmp_path / "r" / "report.md").read_text().split("Beyond the paper")[1]
     assert "uniform random sample of 300 of the 640,000 pairs" in section
-    assert "Table 3 over the whole search" in section and "paper's Table 3 pairs" in section
+    assert "Table 3 over the sample" in section and "paper's Table 3 pairs within the sample" in section
+    assert "best sampled pair reaches" in section
     assert (tmp_path / "r" / "figures" / "search_table.png").exists()
     # a search made with another reading is not mixed into the report
     r = run("search", "combined", "--out", str(tmp_path / "r2"), "--sample", "20", "--literal", *SMALL)

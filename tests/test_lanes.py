@@ -12,6 +12,7 @@ from slipadapt.errors import InputError
 from slipadapt.grid import Grid
 from slipadapt.interpretation import DEFAULT, PAPER_LITERAL, Distance, Interpretation
 from slipadapt.kernels.euler import euler_episode
+from slipadapt.kernels import lanes
 from slipadapt.kernels.lanes import LANES, N_STATE, S_RUN, TASKS, advance, finish_episode, lanes_batch, start_episode
 from slipadapt.kernels.layout import N_LIFE, N_OUT, O_PATH, P_DT, P_GRAVITY, P_REST_LENGTH
 from slipadapt.kernels.learning import CACHE_ROWS, lifetime_batch
@@ -47,7 +48,7 @@ def test_lane_episodes_match_the_scalar_kernel(alphas, k, duration):
         np.testing.assert_array_equal(recs[j][keep], ref[keep])
 
 
-def both_engines(angle_rules, stiffness_rules, adapt_angle, adapt_stiffness, grid, interp, params, rows):
+def both_engines(angle_rules, stiffness_rules, adapt_angle, adapt_stiffness, grid, interp, params, rows, tasks=None):
     first = FirstEpisodes.run(grid, params)
     args = (first.alpha0, first.stiffness0, first.status, first.record, angle_rules, stiffness_rules,
             adapt_angle, adapt_stiffness, interp.as_array(), params.as_array(), params.n_steps)
@@ -55,7 +56,10 @@ def both_engines(angle_rules, stiffness_rules, adapt_angle, adapt_stiffness, gri
     s1, o1 = np.empty(shape, np.int64), np.empty(shape + (N_LIFE,))
     s2, o2 = np.empty(shape, np.int64), np.empty(shape + (N_LIFE,))
     lifetime_batch(*args, s1, o1, cache_rows=rows)
-    stats = lanes_batch(*args, s2, o2, cache_rows=rows)
+    with pytest.MonkeyPatch.context() as mp:
+        if tasks is not None:  # few tasks: lanes fill up and take starts from the queue even on small grids
+            mp.setattr(lanes, "TASKS", tasks)
+        stats = lanes_batch(*args, s2, o2, cache_rows=rows)
     # every episode after the stored first one was either simulated or served by the memo
     assert stats["simulated_episodes"] + stats["memo_episodes"] == o2[:, :, 0].sum() - o2[:, :, 0].size
     assert stats["simulated_steps"] >= stats["simulated_episodes"]
@@ -63,17 +67,17 @@ def both_engines(angle_rules, stiffness_rules, adapt_angle, adapt_stiffness, gri
 
 
 @settings(max_examples=25, deadline=None)
-@given(opt=OPTION, n_alpha=st.integers(1, 9), n_stiffness=st.integers(1, 6),
+@given(opt=OPTION, n_alpha=st.integers(1, 12), n_stiffness=st.integers(1, 8),
        picks=st.lists(st.integers(0, 799), min_size=1, max_size=5),
        adapt=st.sampled_from([(True, False), (False, True), (True, True)]),
-       rows=st.sampled_from([0, 1, 5, CACHE_ROWS]))
-def test_lanes_match_the_scalar_batch(opt, n_alpha, n_stiffness, picks, adapt, rows):
+       rows=st.sampled_from([0, 1, 5, CACHE_ROWS]), tasks=st.sampled_from([1, 2, TASKS]))
+def test_lanes_match_the_scalar_batch(opt, n_alpha, n_stiffness, picks, adapt, rows, tasks):
     opt = dict(opt, distance=Distance.NOMINAL if opt["distance"] is Distance.PATH_LENGTH else opt["distance"])
     interp = Interpretation(max_episodes=12, **opt)
     grid = Grid(alpha_min=30.0, alpha_max=85.0, n_alpha=n_alpha, stiffness_min=5000.0, n_stiffness=n_stiffness)
     picks = np.array(picks)
     ref, got, _ = both_engines(RULES[picks], RULES[picks[::-1]], *adapt, grid, interp, SLIPParams(duration=2.0),
-                               rows)
+                               rows, tasks)
     np.testing.assert_array_equal(got[0], ref[0])
     np.testing.assert_array_equal(got[1], ref[1])
 
@@ -92,6 +96,26 @@ def test_lanes_match_with_full_queues_and_drain(interp):
     np.testing.assert_array_equal(got[0], ref[0])
     np.testing.assert_array_equal(got[1], ref[1])
     assert len(np.unique(ref[0])) > 1  # the case is not trivially all one outcome
+    # each start's work is fixed by its own memo, so the counts do not depend on how starts are dealt out
+    _, again, stats_one_task = both_engines(RULES[picks], RULES[picks[::-1]], True, True, grid, interp,
+                                            SLIPParams(duration=3.0), CACHE_ROWS, tasks=1)
+    np.testing.assert_array_equal(again[1], ref[1])
+    assert stats_one_task == stats
+
+
+def test_lanes_without_pairs_or_stored_first_episodes():
+    grid = Grid(n_alpha=20, n_stiffness=15)
+    params = SLIPParams(duration=1.0)
+    first = FirstEpisodes.run(grid, params)
+    status = np.full((0, grid.size), 7, np.int64)
+    args = (first.alpha0, first.stiffness0, first.status, first.record, RULES[:0], RULES[:0], True, True,
+            DEFAULT.as_array(), params.as_array(), params.n_steps)
+    stats = lanes_batch(*args, status, np.empty((0, grid.size, N_LIFE)))
+    assert stats["simulated_episodes"] == 0 and stats["memo_episodes"] == 0
+    with pytest.raises(ValueError, match="stored first episode"):
+        lanes_batch(first.alpha0, first.stiffness0, np.full(grid.size, -1), first.record, RULES[:1], RULES[:1],
+                    True, True, DEFAULT.as_array(), params.as_array(), params.n_steps,
+                    np.empty((1, grid.size), np.int64), np.empty((1, grid.size, N_LIFE)))
 
 
 def test_run_pairs_engines_agree_and_path_length_uses_the_scalar_kernel():

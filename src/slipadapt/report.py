@@ -216,17 +216,27 @@ def _search_section(out: Path, sweeps, base, comb, interp) -> list:
 
     where = out / SEARCH_DIR
     b = [Heading("Beyond the paper: every angle rule set × every stiffness rule set")]
+    if not (where / SUMMARY).exists() and (where / "chunks" / "manifest.json").exists():
+        manifest = json.loads((where / "chunks" / "manifest.json").read_text())
+        done = len(list((where / "chunks").glob("chunk-*.parquet")))
+        total = -(-manifest["n_pairs"] // manifest["chunk_pairs"])
+        return b + [Paragraph(f"{where} holds an unfinished search ({done} of {total} chunks); run the same "
+                              f"`slipadapt search combined` command again to finish it, then `slipadapt report "
+                              f"--out {out}`.")]
     if not (where / SUMMARY).exists():
         return b + [Paragraph(f"Not run. The paper tested 25 of the 640,000 pairs (§3.4: testing all "
                               f"'would take just under 1 year'). Run `slipadapt search combined --out "
                               f"{where}` (resumable; docs/benchmarks.md gives its time on our machine), "
                               f"then `slipadapt report --out {out}`.")]
     search = load_search(where)
-    if search.interpretation != interp or search.grid != base.grid:
-        return b + [Paragraph(f"{where} holds a search made with another interpretation or grid than this "
-                              "study; it is not shown.")]
+    if (search.interpretation != interp or search.grid != base.grid
+            or search.metadata.get("params") != base.params.to_dict()):
+        return b + [Paragraph(f"{where} holds a search made with another interpretation, grid or model "
+                              "constants than this study; it is not shown.")]
     full = search.pair.size == 640_000
     scope = "all 640,000 pairs" if full else f"a uniform random sample of {search.pair.size:,} of the 640,000 pairs"
+    where_ = "the whole search" if full else "the sample"
+    best_ = "best pair" if full else "best sampled pair"
     rank_in = {p: {int(i): n + 1 for n, i in enumerate(sweeps[p].ranking())} for p in sweeps}
     index = {p: {r: i for i, r in enumerate(sweeps[p].rules)} for p in sweeps}
     best_single = max(float(sweeps[p].success_rates.max()) for p in sweeps)
@@ -244,11 +254,11 @@ def _search_section(out: Path, sweeps, base, comb, interp) -> list:
         a, s = described(pos)
         published = (f"#{n + 1}: angle #{paper.TABLE3[n][0]} + stiffness #{paper.TABLE3[n][1]}, "
                      f"{_pct(paper.TABLE3[n][2])}") if n < len(paper.TABLE3) else ""
-        top.append((str(n + 1), a, s, _pct(float(rates[pos])), published))
+        top.append((str(search.rank(int(pos))), a, s, _pct(float(rates[pos])), published))
     b += [Paragraph(f"The search covers {scope}, each over the {search.grid.size} starts "
                     f"({search.pair.size * search.grid.size:,} lifetimes), with the interpretation above. "
                     "A rule set's rank in our own single-parameter sweep is given in brackets."),
-          Heading("Table 3 over the whole search: the best pairs", 3),
+          Heading(f"Table 3 over {where_}: the best pairs", 3),
           Table(("rank", "angle rule set (angle sweep rank)", "stiffness rule set (stiffness sweep rank)", "ours",
                  "paper's Table 3 (25 pairs tested)"), tuple(top))]
     rows = []
@@ -261,15 +271,15 @@ def _search_section(out: Path, sweeps, base, comb, interp) -> list:
     best = float(rates[order[0]])
     beat_single = int((rates > best_single).sum())
     beat_base = int((rates > base.success_rate).sum())
-    b += [Heading("The paper's Table 3 pairs within the whole search", 3),
+    b += [Heading(f"The paper's Table 3 pairs within {where_}", 3),
           Table(("pair (paper's ranks)", "paper", "ours", f"our rank of {search.pair.size:,}"), tuple(rows)),
-          Paragraph(f"The best pair reaches {best:.2f}% against {fig7.success_rate:.2f}% for the paper's Fig. 7 pair "
+          Paragraph(f"The {best_} reaches {best:.2f}% against {fig7.success_rate:.2f}% for the paper's Fig. 7 pair "
                     f"in our run (paper: {paper.FIG7_RATE}%, and at most {max(v for *_, v in paper.TABLE3)}% in its "
                     f"Table 3). {beat_single:,} pairs ({100 * beat_single / search.pair.size:.2f}%) beat the best "
                     f"single-parameter rule set ({best_single:.2f}%); {beat_base:,} "
                     f"({100 * beat_base / search.pair.size:.2f}%) beat the baseline ({base.success_rate:.2f}%).")]
     figs = _search_figures(out, search, {"baseline": base.success_rate, "best single rule set": best_single,
-                                         "paper's Fig. 7 pair (ours)": fig7.success_rate, "best pair": best})
+                                         "paper's Fig. 7 pair (ours)": fig7.success_rate, best_: best})
     b += [Image(figs["search_table"], "Success rate of every searched pair: rows angle rule sets, columns "
                 "stiffness rule sets, in blocks of 100 by R1–R3 (I/D: Increase/Decrease, F/U: Fixed/Unfixed)."),
           Image(figs["search_histogram"], "How the pairs' success rates are distributed (log scale).")]

@@ -180,8 +180,8 @@ def _jobs(todo: list[int], pairs: np.ndarray, chunk_pairs: int) -> list[list[int
     episode memo then serves the whole row of stiffness rule sets (about 1.3×
     fewer episodes to simulate for 800 pairs than for 200); any other chunk is
     a job of its own. Jobs run in a fixed shuffled order, so that the ETA is
-    not biased by the cost of the first angle rules and a stopped search is
-    close to a uniform sample. Neither choice changes a result.
+    not biased by the cost of the first angle rules and a stopped search is a
+    uniform sample of whole rows (angle rule sets). Neither choice changes a result.
     """
     by_rule: dict[int, list[int]] = {}
     singles = []

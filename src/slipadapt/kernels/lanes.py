@@ -345,10 +345,18 @@ def lanes_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rule
     The starts are dealt round-robin into :data:`TASKS` tasks, run in
     parallel, one task per thread at a time. Results do not depend on the
     number of threads or tasks, or on ``cache_rows`` (at least 1 row is used).
-    Returns the work done as a dict over :data:`STATS` (the stored first
-    episodes are not counted).
+    Returns the work done as a dict over :data:`STATS`: the stored first
+    episodes are not counted, and an episode a lane had begun when its task
+    drained to the scalar kernel counts once, with the scalar kernel's steps.
+    Unlike the scalar kernel, every start needs its stored first episode
+    (``first_status`` ≥ 0), as :class:`slipadapt.batch.FirstEpisodes` provides.
     """
     n = alpha0.shape[0]
+    stats = np.zeros((max(min(TASKS, n), 1), len(STATS)))
+    if n == 0 or angle_rules.shape[0] == 0:
+        return dict(zip(STATS, stats.sum(axis=0).tolist()))
+    if (np.asarray(first_status) < 0).any():
+        raise ValueError("lanes_batch needs every start's stored first episode (first_status >= 0)")
     n_tasks = max(min(TASKS, n), 1)
     width = -(-n // n_tasks)
     tasks = np.full((n_tasks, width), -1, np.int64)
@@ -357,7 +365,6 @@ def lanes_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rule
         mine = np.arange(t, n, n_tasks, dtype=np.int64)
         tasks[t, :mine.size] = mine
         n_task_starts[t] = mine.size
-    stats = np.zeros((n_tasks, len(STATS)))
     with nb.parallel_chunksize(1):
         _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
                      adapt_angle, adapt_stiffness, interp, p, n_steps, max(int(cache_rows), 1), status, out, stats)
