@@ -219,3 +219,21 @@ def test_interpretation_round_trips_and_validates():
         Interpretation(angle_unit="gradians")
     with pytest.raises(ValueError):
         Interpretation(max_episodes=0)
+
+
+@pytest.mark.parametrize("pairing", list(AmountPairing))
+def test_r5_changes_lifetimes_only_where_uses_r5_says(pairing):
+    grid = Grid(n_alpha=6, n_stiffness=5)
+    params = SLIPParams(duration=3.0)
+    first = FirstEpisodes.run(grid, params)
+    interp = PAPER_LITERAL.replace(amount_pairing=pairing)
+    differs = []
+    for column in ("Increase, Fixed, Unfixed", "Increase, Unfixed, Fixed", "Decrease, Fixed, Unfixed",
+                   "Decrease, Unfixed, Fixed", "Increase, Unfixed, Unfixed", "Decrease, Fixed, Fixed"):
+        rules = [RuleSet.parse(f"{column}, 0.34, {r5}") for r5 in (0.01, 0.67)]
+        outs = [run_pairs(rules_array([r]), rules_array([r]), True, True, first, interp, params)[1] for r in rules]
+        same = np.array_equal(outs[0], outs[1])
+        if not rules[0].uses_r5(pairing):
+            assert same, column
+        differs.append(not same)
+    assert any(differs)  # where R5 is used it does matter

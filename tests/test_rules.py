@@ -47,3 +47,15 @@ def test_parses_the_papers_notation_with_brackets_and_case():
 def test_malformed_rule_sets_are_refused(text):
     with pytest.raises(InputError):
         RuleSet.parse(text)
+
+
+def test_when_r5_is_used_depends_on_the_pairing():
+    from slipadapt.interpretation import AmountPairing
+
+    bw, inc_dec = AmountPairing.BETTER_WORSE, AmountPairing.INCREASE_DECREASE
+    assert not RuleSet.parse("Increase, Unfixed, Unfixed, 0.12, 0.45").uses_r5(bw)
+    assert RuleSet.parse("Increase, Fixed, Unfixed, 0.12, 0.45").behaviour(bw) == "Increase, Fixed, Unfixed, 0.12, ·"
+    assert RuleSet.parse("Increase, Unfixed, Fixed, 0.12, 0.45").uses_r5(bw)
+    assert RuleSet.parse("Decrease, Fixed, Unfixed, 0.12, 0.45").uses_r5(bw)
+    assert not RuleSet.parse("Decrease, Fixed, Unfixed, 0.12, 0.45").uses_r5(inc_dec)
+    assert RuleSet.parse("Decrease, Unfixed, Fixed, 0.12, 0.45").behaviour(inc_dec) == "Decrease, Unfixed, Fixed, 0.12, 0.45"

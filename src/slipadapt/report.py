@@ -246,21 +246,37 @@ def _search_section(out: Path, sweeps, base, comb, interp) -> list:
 
     def described(pos):
         a, s = search.rules(int(pos))
-        return (f"{a} (#{rank_in['angle'][index['angle'][a]]})",
-                f"{s} (#{rank_in['stiffness'][index['stiffness'][s]]})")
+        return (f"{a.behaviour(interp.amount_pairing)} (#{rank_in['angle'][index['angle'][a]]})",
+                f"{s.behaviour(interp.amount_pairing)} (#{rank_in['stiffness'][index['stiffness'][s]]})")
 
-    top = []
-    for n, pos in enumerate(order[:10]):
+    # pairs whose rule sets differ only in an unused R5 act alike: list each behaviour once
+    top, seen = [], {}
+    for pos in order:
+        a_rule, s_rule = search.rules(int(pos))
+        key = (a_rule.behaviour(interp.amount_pairing), s_rule.behaviour(interp.amount_pairing))
+        if key in seen:
+            seen[key][1] += 1
+            continue
+        if len(seen) == 10:
+            if float(rates[pos]) < float(rates[seen[list(seen)[-1]][0]]):
+                break
+            continue
+        seen[key] = [int(pos), 1]
+    for n, (key, (pos, count)) in enumerate(seen.items()):
         a, s = described(pos)
         published = (f"#{n + 1}: angle #{paper.TABLE3[n][0]} + stiffness #{paper.TABLE3[n][1]}, "
                      f"{_pct(paper.TABLE3[n][2])}") if n < len(paper.TABLE3) else ""
-        top.append((str(search.rank(int(pos))), a, s, _pct(float(rates[pos])), published))
+        top.append((str(search.rank(pos)), a, s, str(count), _pct(float(rates[pos])), published))
     b += [Paragraph(f"The search covers {scope}, each over the {search.grid.size} starts "
                     f"({search.pair.size * search.grid.size:,} lifetimes), with the interpretation above. "
                     "A rule set's rank in our own single-parameter sweep is given in brackets."),
           Heading(f"Table 3 over {where_}: the best pairs", 3),
-          Table(("rank", "angle rule set (angle sweep rank)", "stiffness rule set (stiffness sweep rank)", "ours",
-                 "paper's Table 3 (25 pairs tested)"), tuple(top))]
+          Paragraph("R5 is unused (written ·) when no Fixed change takes the amount R5 (an Increase rule set "
+                    "whose decreases are Unfixed, for example), so pairs that differ only there give the same "
+                    "lifetimes; each such group is one row, with the number of pairs it stands for (a rule "
+                    "set's sweep rank is that of its R5 = 0.01 member)."),
+          Table(("rank", "angle rule set (angle sweep rank)", "stiffness rule set (stiffness sweep rank)", "pairs",
+                 "ours", "paper's Table 3 (25 pairs tested)"), tuple(top))]
     rows = []
     for a_rank, s_rank, v in paper.TABLE3:
         a, s = paper.TABLE1[a_rank - 1][0], paper.TABLE2[s_rank - 1][0]

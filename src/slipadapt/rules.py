@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
+from .interpretation import AmountPairing
 
 AMOUNTS: tuple[float, ...] = tuple(round(float(v), 2) for v in np.linspace(0.01, 1.0, 10))
 """The 10 values of R4 and R5 explored in the paper: 0.01, 0.12, …, 0.89, 1.00."""
@@ -106,6 +107,23 @@ class RuleSet:
             _KINDS[0 if self.decrease_fixed else 1],
             f"{self.r4:.2f}", f"{self.r5:.2f}",
         ])
+
+    def uses_r5(self, pairing: AmountPairing = AmountPairing.BETTER_WORSE) -> bool:
+        """Whether R5 can change a lifetime: only a Fixed change that is given the amount R5 reads it.
+
+        With ``BETTER_WORSE`` pairing R5 is the amount after a worsening, which
+        an Increase rule set answers with a decrease (R3) and a Decrease rule
+        set with an increase (R2); with ``INCREASE_DECREASE`` it is the amount
+        of a decrease (R3). Unfixed changes follow Eq. 1 with μ = R4.
+        """
+        if AmountPairing(pairing) is AmountPairing.INCREASE_DECREASE:
+            return self.decrease_fixed
+        return self.decrease_fixed if self.increase else self.increase_fixed
+
+    def behaviour(self, pairing: AmountPairing = AmountPairing.BETTER_WORSE) -> str:
+        """The rule set as text with an unused R5 written ``·``: rule sets with equal text act alike."""
+        text = str(self)
+        return text if self.uses_r5(pairing) else text.rsplit(", ", 1)[0] + ", ·"
 
     @property
     def column(self) -> int:
