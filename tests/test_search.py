@@ -140,3 +140,22 @@ def test_dask_run_with_a_worker_killed_matches_local(tmp_path, dask_cluster):
     np.testing.assert_array_equal(remote.pair, local.pair)
     np.testing.assert_array_equal(remote.successes, local.successes)
     np.testing.assert_array_equal(remote.top_end, local.top_end)
+
+
+def test_reproduce_with_search_runs_it_into_the_study_directory(tmp_path, monkeypatch):
+    import slipadapt.search as search_module
+    from slipadapt.reproduce import reproduce
+    from slipadapt.study import SEARCH_DIR
+
+    calls = []
+    real = search_module.run_search
+
+    def small_search(out_dir, interp, params, grid, **kw):  # the full search takes hours: run a sample
+        calls.append(out_dir)
+        return real(out_dir, interp, params, grid, sample=40, seed=1, **kw)
+
+    monkeypatch.setattr(search_module, "run_search", small_search)
+    timings = reproduce(tmp_path, grid=GRID, calibrate=False, search=True)
+    assert calls == [tmp_path / SEARCH_DIR] and "search combined" in timings
+    report = (tmp_path / "report.md").read_text()
+    assert "uniform random sample of 40 of the 640,000 pairs" in report
