@@ -119,20 +119,19 @@ def test_sweep_into_a_store_with_other_settings_is_refused(tmp_path):
 
 
 def test_ctrl_c_then_resume_gives_the_same_result(tmp_path):
-    grid = ("--n-alpha", "16", "--n-stiffness", "12")
+    # a stiffness sweep on 168 starts takes several seconds, so the interrupt lands mid-run
+    grid = ("--n-alpha", "14", "--n-stiffness", "12")
     out = tmp_path / "run"
-    proc = subprocess.Popen([SCRIPT, "sweep", "angle", "--out", str(out), *grid],
+    proc = subprocess.Popen([SCRIPT, "sweep", "stiffness", "--out", str(out), *grid],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
     while not list((out / "chunks").glob("chunk-*.parquet")) and time.time() < deadline:
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
-    if proc.returncode == 0:
-        pytest.skip("the sweep finished before the interrupt arrived")
     assert proc.returncode == 130 and "resume" in err
     kept = sorted(p.name for p in (out / "chunks").glob("chunk-*.parquet"))
     assert 1 <= len(kept) < 20
-    resumed = json.loads(run("sweep", "angle", "--out", str(out), "--json", *grid).stdout)
-    clean = json.loads(run("sweep", "angle", "--out", str(tmp_path / "clean"), "--json", *grid).stdout)
+    resumed = json.loads(run("sweep", "stiffness", "--out", str(out), "--json", *grid).stdout)
+    clean = json.loads(run("sweep", "stiffness", "--out", str(tmp_path / "clean"), "--json", *grid).stdout)
     assert resumed["top"] == clean["top"] and resumed["all_beat_baseline"] == clean["all_beat_baseline"]
