@@ -59,7 +59,7 @@ from .layout import (
     P_X0,
     P_Y0,
 )
-from .learning import _KEY, CACHE_ROWS, CONTINUE, after_episode
+from .learning import _KEY, CACHE_ROWS, CONTINUE, after_episode, memo_recall, memo_store
 
 LANES = 16
 """Starts in flight per task (one AVX-512 register holds 8 float64; 16 measured fastest)."""
@@ -174,15 +174,6 @@ def finish_episode(S, j, dt, rec):
 
 
 @_jit
-def _remember(cache, cache_rec, alpha, k, rec, status):
-    row = len(cache)
-    if row < cache_rec.shape[0]:
-        cache[(alpha, k)] = row
-        cache_rec[row, :N_OUT] = rec
-        cache_rec[row, N_OUT] = status
-
-
-@_jit
 def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
               adapt_stiffness, interp, p, n_steps, cache_rows, status, out, stats):
     """Every lifetime (all rule pairs) of the given ``starts``, in lanes.
@@ -253,12 +244,8 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                 alpha[j] = a
                 k[j] = kk
                 d_prev[j] = d
-                cache = caches[j]
-                key = (a, kk)
-                if key in cache:
-                    row = cache[key]
-                    recs[j, :] = cache_recs[j, row, :N_OUT]
-                    st = int(cache_recs[j, row, N_OUT])
+                st = memo_recall(caches[j], cache_recs[j], a, kk, recs[j])
+                if st >= 0:
                     stats[2] += 1.0
                     stats[3] += recs[j, O_STEPS]
                     continue
@@ -284,7 +271,7 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                 ready[j] = st
                 stats[0] += 1.0
                 stats[1] += recs[j, O_STEPS]
-                _remember(caches[j], cache_recs[j], alpha[j], k[j], recs[j], st)
+                memo_store(caches[j], cache_recs[j], alpha[j], k[j], recs[j], st)
 
 
 @_jit
@@ -299,18 +286,15 @@ def _drain(s, r, e, alpha, k, d_prev, alpha0, k0, first_status, first_rec, angle
     rec = np.empty(N_OUT)
     n_pairs = angle_rules.shape[0]
     while True:
-        key = (alpha, k)
-        if key in cache:
-            row = cache[key]
-            rec[:] = cache_rec[row, :N_OUT]
-            st = int(cache_rec[row, N_OUT])
+        st = memo_recall(cache, cache_rec, alpha, k, rec)
+        if st >= 0:
             stats[2] += 1.0
             stats[3] += rec[O_STEPS]
         else:
             st = euler_episode(alpha, k, p, n_steps, rec)
             stats[0] += 1.0
             stats[1] += rec[O_STEPS]
-            _remember(cache, cache_rec, alpha, k, rec, st)
+            memo_store(cache, cache_rec, alpha, k, rec, st)
         code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, st, rec, angle_rules[r], stiffness_rules[r],
                                                adapt_angle, adapt_stiffness, interp, p, out[r, s], no_log)
         e += 1

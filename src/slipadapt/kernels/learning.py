@@ -139,6 +139,27 @@ def rule_change(rule, sign, delta, interp, fixed_scale, unfixed_scale):
 
 
 @_jit_inline
+def memo_recall(cache, cache_rec, alpha, k, rec):
+    """Copy the memoised record of the episode at (α, k) into ``rec``; return its status, or −1 if none."""
+    key = (alpha, k)
+    if key in cache:
+        row = cache[key]
+        rec[:] = cache_rec[row, :N_OUT]
+        return int(cache_rec[row, N_OUT])
+    return -1
+
+
+@_jit_inline
+def memo_store(cache, cache_rec, alpha, k, rec, status):
+    """Memoise the episode at (α, k) with its record and status, if ``cache_rec`` has a row left."""
+    row = len(cache)
+    if row < cache_rec.shape[0]:
+        cache[(alpha, k)] = row
+        cache_rec[row, :N_OUT] = rec
+        cache_rec[row, N_OUT] = status
+
+
+@_jit_inline
 def cached_episode(alpha, k, p, n_steps, rec, cache, cache_rec):
     """:func:`euler_episode` through a memo of earlier episodes at the same (α, k).
 
@@ -148,17 +169,11 @@ def cached_episode(alpha, k, p, n_steps, rec, cache, cache_rec):
     """
     if cache_rec.shape[0] == 0:
         return euler_episode(alpha, k, p, n_steps, rec)
-    key = (alpha, k)
-    if key in cache:
-        row = cache[key]
-        rec[:] = cache_rec[row, :N_OUT]
-        return int(cache_rec[row, N_OUT])
+    status = memo_recall(cache, cache_rec, alpha, k, rec)
+    if status >= 0:
+        return status
     status = euler_episode(alpha, k, p, n_steps, rec)
-    row = len(cache)
-    if row < cache_rec.shape[0]:
-        cache[key] = row
-        cache_rec[row, :N_OUT] = rec
-        cache_rec[row, N_OUT] = status
+    memo_store(cache, cache_rec, alpha, k, rec, status)
     return status
 
 
