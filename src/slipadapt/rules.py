@@ -17,6 +17,7 @@ is contradicted by Table 2's ``0.89, 1.00``.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -139,11 +140,19 @@ class RuleSet:
                          float(self.decrease_fixed), self.r4, self.r5])
 
 
+@functools.cache
+def _rule_sets() -> tuple[RuleSet, ...]:
+    return tuple(RuleSet(r1, r2, r3, r4, r5)
+                 for r1, r2, r3 in itertools.product((True, False), repeat=3)
+                 for r4 in AMOUNTS for r5 in AMOUNTS)
+
+
 def all_rule_sets() -> list[RuleSet]:
-    """The 2^3 · 10 · 10 = 800 rule sets of §2.2, ordered by column, then R4, then R5."""
-    return [RuleSet(r1, r2, r3, r4, r5)
-            for r1, r2, r3 in itertools.product((True, False), repeat=3)
-            for r4 in AMOUNTS for r5 in AMOUNTS]
+    """The 2^3 · 10 · 10 = 800 rule sets of §2.2, ordered by column, then R4, then R5.
+
+    A new list each call (the frozen rule sets in it are built once).
+    """
+    return list(_rule_sets())
 
 
 def rules_array(rules) -> np.ndarray:
