@@ -108,7 +108,7 @@ def build_report(out_dir: Path) -> list:
     for p, table, name in (("angle", paper.TABLE1, "Table 1"), ("stiffness", paper.TABLE2, "Table 2")):
         sw = sweeps[p]
         rates = sw.success_rates
-        rank = {int(i): n + 1 for n, i in enumerate(sw.ranking())}
+        rank = sw.positions()
         for i, (rule, v) in enumerate(table):
             j = sw.rules.index(rule)
             rows.append((f"{name} #{i + 1}: {rule}", _pct(v), f"{_pct(rates[j])} (our rank {rank[j]})",
@@ -237,7 +237,7 @@ def _search_section(out: Path, sweeps, base, comb, interp) -> list:
     scope = "all 640,000 pairs" if full else f"a uniform random sample of {search.pair.size:,} of the 640,000 pairs"
     where_ = "the whole search" if full else "the sample"
     best_ = "best pair" if full else "best sampled pair"
-    rank_in = {p: {int(i): n + 1 for n, i in enumerate(sweeps[p].ranking())} for p in sweeps}
+    rank_in = {p: sweeps[p].positions() for p in sweeps}
     index = {p: {r: i for i, r in enumerate(sweeps[p].rules)} for p in sweeps}
     best_single = max(float(sweeps[p].success_rates.max()) for p in sweeps)
     fig7 = comb.best_pair("paper")
@@ -249,20 +249,8 @@ def _search_section(out: Path, sweeps, base, comb, interp) -> list:
         return (f"{a.behaviour(interp.amount_pairing)} (#{rank_in['angle'][index['angle'][a]]})",
                 f"{s.behaviour(interp.amount_pairing)} (#{rank_in['stiffness'][index['stiffness'][s]]})")
 
-    # pairs whose rule sets differ only in an unused R5 act alike: list each behaviour once
-    top, seen = [], {}
-    for pos in order:
-        a_rule, s_rule = search.rules(int(pos))
-        key = (a_rule.behaviour(interp.amount_pairing), s_rule.behaviour(interp.amount_pairing))
-        if key in seen:
-            seen[key][1] += 1
-            continue
-        if len(seen) == 10:
-            if float(rates[pos]) < float(rates[seen[list(seen)[-1]][0]]):
-                break
-            continue
-        seen[key] = [int(pos), 1]
-    for n, (key, (pos, count)) in enumerate(seen.items()):
+    top = []
+    for n, (pos, count) in enumerate(_best_behaviours(search, interp, 10)):
         a, s = described(pos)
         published = (f"#{n + 1}: angle #{paper.TABLE3[n][0]} + stiffness #{paper.TABLE3[n][1]}, "
                      f"{_pct(paper.TABLE3[n][2])}") if n < len(paper.TABLE3) else ""
@@ -300,6 +288,30 @@ def _search_section(out: Path, sweeps, base, comb, interp) -> list:
                 "stiffness rule sets, in blocks of 100 by R1–R3 (I/D: Increase/Decrease, F/U: Fixed/Unfixed)."),
           Image(figs["search_histogram"], "How the pairs' success rates are distributed (log scale).")]
     return b
+
+
+def _best_behaviours(search, interp, n: int) -> list[tuple[int, int]]:
+    """The ``n`` best distinct pair behaviours: (position of the first such pair, pairs that act alike).
+
+    Pairs whose rule sets differ only in an unused R5 give the same lifetimes,
+    hence the same success count, so every member of a group sits in one run
+    of equal counts in the ranking; scanning ends once the count drops below
+    that of the n-th group.
+    """
+    groups: dict[tuple[str, str], list[int]] = {}
+    last = None
+    for pos in search.ranking():
+        if last is not None and search.successes[pos] < last:
+            break
+        a, s = search.rules(int(pos))
+        key = (a.behaviour(interp.amount_pairing), s.behaviour(interp.amount_pairing))
+        if key in groups:
+            groups[key][1] += 1
+        elif len(groups) < n:
+            groups[key] = [int(pos), 1]
+            if len(groups) == n:
+                last = search.successes[pos]
+    return [(pos, count) for pos, count in groups.values()]
 
 
 def _search_figures(out: Path, search, marks: dict[str, float]) -> dict[str, str]:

@@ -69,6 +69,12 @@ class SweepResult:
         """Rule indices, best first; ties keep the enumeration order (stable sort)."""
         return np.argsort(-self.successes, kind="stable")
 
+    def positions(self) -> np.ndarray:
+        """1-based place of each rule index in :meth:`ranking`."""
+        places = np.empty(len(self.rules), np.int64)
+        places[self.ranking()] = np.arange(1, len(self.rules) + 1)
+        return places
+
     def top(self, n: int = 5) -> list[tuple[RuleSet, float]]:
         """The ``n`` best rule sets with their success rates."""
         return [(self.rules[i], float(self.success_rates[i])) for i in self.ranking()[:n]]
