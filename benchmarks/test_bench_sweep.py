@@ -4,9 +4,11 @@ real mix of a sweep (issue 4: at least 1e9 over both cores).
 
 One round each (a sweep is long), in memory (no store), for both engines of
 :func:`slipadapt.batch.run_pairs`. For the lane engine the kernel's own count
-of the work gives two rates: Euler steps simulated per second, and the
-"effective" rate that also counts the episodes the memo served (the steps a
-simulator without the memo would have run).
+of the work gives three rates: Euler steps of the simulated episodes per
+second; of those, the steps integrated one by one, in lanes or the drain (the rest come
+from the shared apex descent, computed once per batch); and the "effective"
+rate that also counts the episodes the memo served (the steps a simulator
+without the memo would have run).
 Run: ``pytest benchmarks/test_bench_sweep.py --benchmark-only -p no:cacheprovider -o addopts="" -s``.
 """
 
@@ -48,9 +50,12 @@ def test_sweep_800_rule_sets(benchmark, parameter, reading, engine):
         stats = benchmark.pedantic(_lanes, args=(ar, sr, angle, first, interp, params), rounds=1, iterations=1)
         t = benchmark.stats.stats.min
         simulated, effective = stats["simulated_steps"] / t, (stats["simulated_steps"] + stats["memo_steps"]) / t
-        benchmark.extra_info.update(stats, simulated_steps_per_s=simulated, effective_steps_per_s=effective)
-        line += (f"{t:.1f} s; {stats['simulated_episodes']:.3e} episodes simulated ({simulated:.2e} steps/s), "
-                 f"{stats['memo_episodes']:.3e} from the memo (effective {effective:.2e} steps/s)")
+        integrated = (stats["simulated_steps"] - stats["descent_steps"]) / t
+        benchmark.extra_info.update(stats, simulated_steps_per_s=simulated, integrated_steps_per_s=integrated,
+                                    effective_steps_per_s=effective)
+        line += (f"{t:.1f} s; {stats['simulated_episodes']:.3e} episodes simulated ({simulated:.2e} steps/s, "
+                 f"{integrated:.2e} integrated one by one), {stats['memo_episodes']:.3e} from the memo "
+                 f"(effective {effective:.2e} steps/s)")
     else:
         run_pairs(ar[:2], sr[:2], angle, not angle, first, interp, params, engine="scalar")
         benchmark.pedantic(run_pairs, args=(ar, sr, angle, not angle, first, interp, params),

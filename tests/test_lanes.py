@@ -10,10 +10,21 @@ from slipadapt import SLIPParams
 from slipadapt.batch import ENGINES, FirstEpisodes, run_pairs
 from slipadapt.errors import InputError
 from slipadapt.grid import Grid
-from slipadapt.interpretation import DEFAULT, PAPER_LITERAL, Distance, Interpretation
-from slipadapt.kernels.euler import euler_episode
+from slipadapt.interpretation import DEFAULT, PAPER_LITERAL, Distance, Interpretation, SuccessCriterion
 from slipadapt.kernels import lanes
-from slipadapt.kernels.lanes import LANES, N_STATE, S_RUN, TASKS, advance, finish_episode, lanes_batch, start_episode
+from slipadapt.kernels.descent import descent_table
+from slipadapt.kernels.euler import euler_episode
+from slipadapt.kernels.lanes import (
+    LANES,
+    N_STATE,
+    S_RUN,
+    TASKS,
+    advance,
+    finish_episode,
+    lanes_batch,
+    skip_descent,
+    start_episode,
+)
 from slipadapt.kernels.layout import N_LIFE, N_OUT, O_PATH, P_DT, P_GRAVITY, P_REST_LENGTH
 from slipadapt.kernels.learning import CACHE_ROWS, lifetime_batch
 from slipadapt.rules import all_rule_sets, rules_array
@@ -21,12 +32,15 @@ from slipadapt.rules import all_rule_sets, rules_array
 RULES = rules_array(all_rule_sets())
 
 
-def lane_episodes(alphas, ks, params):
-    """Run one episode per lane through start_episode/advance/finish_episode."""
+def lane_episodes(alphas, ks, params, descent=False):
+    """Run one episode per lane through start_episode/(skip_descent)/advance/finish_episode."""
     p = params.as_array()
     S = np.zeros((N_STATE, len(alphas)))
+    table = descent_table(p, params.n_steps)
     for j, (a, k) in enumerate(zip(alphas, ks)):
         start_episode(S, j, a, k, p)
+        if descent:
+            skip_descent(S, j, *table, params.n_steps)
     while (S[S_RUN] > 0).any():
         advance(S, 7, p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT], float(params.n_steps))
     recs = np.empty((len(alphas), N_OUT))
@@ -34,13 +48,15 @@ def lane_episodes(alphas, ks, params):
     return status, recs
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(alphas=st.lists(st.floats(15.0, 89.0), min_size=1, max_size=20),
-       k=st.floats(1000.0, 80000.0), duration=st.sampled_from([0.5, 3.0, 10.0]))
-def test_lane_episodes_match_the_scalar_kernel(alphas, k, duration):
-    params = SLIPParams(duration=duration)
+       k=st.floats(1000.0, 80000.0), duration=st.sampled_from([0.05, 0.5, 3.0, 10.0]),
+       start=st.sampled_from([{}, {"vy0": 1.2}, {"vy0": -0.5, "y0": 0.6}, {"gravity": 1.62}]),
+       descent=st.booleans())
+def test_lane_episodes_match_the_scalar_kernel(alphas, k, duration, start, descent):
+    params = SLIPParams(duration=duration, **start)
     ks = [k * (1 + 0.1 * j) for j in range(len(alphas))]
-    status, recs = lane_episodes(alphas, ks, params)
+    status, recs = lane_episodes(alphas, ks, params, descent)
     for j, (a, kj) in enumerate(zip(alphas, ks)):
         ref = np.empty(N_OUT)
         assert status[j] == euler_episode(a, kj, params.as_array(), params.n_steps, ref)
@@ -63,6 +79,7 @@ def both_engines(angle_rules, stiffness_rules, adapt_angle, adapt_stiffness, gri
     # every episode after the stored first one was either simulated or served by the memo
     assert stats["simulated_episodes"] + stats["memo_episodes"] == o2[:, :, 0].sum() - o2[:, :, 0].size
     assert stats["simulated_steps"] >= stats["simulated_episodes"]
+    assert 0 <= stats["descent_steps"] <= stats["simulated_steps"]
     return (s1, o1), (s2, o2), stats
 
 
@@ -96,11 +113,30 @@ def test_lanes_match_with_full_queues_and_drain(interp):
     np.testing.assert_array_equal(got[0], ref[0])
     np.testing.assert_array_equal(got[1], ref[1])
     assert len(np.unique(ref[0])) > 1  # the case is not trivially all one outcome
+    assert stats["descent_steps"] > 0
     # each start's work is fixed by its own memo, so the counts do not depend on how starts are dealt out
+    # (how many steps the shared descent supplies does: episodes drained to the scalar kernel do not use it)
     _, again, stats_one_task = both_engines(RULES[picks], RULES[picks[::-1]], True, True, grid, interp,
                                             SLIPParams(duration=3.0), CACHE_ROWS, tasks=1)
     np.testing.assert_array_equal(again[1], ref[1])
-    assert stats_one_task == stats
+    memo_work = [name for name in stats if name != "descent_steps"]
+    assert [stats_one_task[n] for n in memo_work] == [stats[n] for n in memo_work]
+
+
+@pytest.mark.parametrize("start", [{"vy0": 1.2}, {"vy0": -0.5, "y0": 0.6}, {"gravity": 1.62},
+                                   {"y0": 2.0, "duration": 0.3}], ids=["rising", "low", "moon", "short"])
+def test_lanes_match_from_other_start_states(start):
+    # the shared descent differs: it rises first, starts below most touchdown heights, or (short) is
+    # the whole episode; every episode of a lifetime runs (FINAL_STABLE), so the lanes simulate some
+    grid = Grid(alpha_min=30.0, alpha_max=85.0, n_alpha=6, stiffness_min=5000.0, n_stiffness=4)
+    picks = np.array([10, 250, 480, 700])
+    params = SLIPParams(**dict({"duration": 2.0}, **start))
+    interp = Interpretation(max_episodes=15, success=SuccessCriterion.FINAL_STABLE)
+    ref, got, stats = both_engines(RULES[picks], RULES[picks[::-1]], True, True, grid, interp, params,
+                                   CACHE_ROWS, tasks=1)
+    np.testing.assert_array_equal(got[0], ref[0])
+    np.testing.assert_array_equal(got[1], ref[1])
+    assert stats["descent_steps"] > 0
 
 
 def test_lanes_without_pairs_or_stored_first_episodes():

@@ -11,7 +11,11 @@ lanes with branch-free code that the compiler vectorises across lanes.
 Between bursts of :data:`SYNC_STEPS` steps, lanes whose episode ended go
 through the learning step (:func:`~slipadapt.kernels.learning.after_episode`,
 the same code as the scalar path) until they need a new episode, begin the
-next pair, or take the next start from the task's queue. When the queue is
+next pair, or take the next start from the task's queue. A new episode does
+not start at the apex but at the step before its first touchdown: that
+first flight, up to its touchdown, is the same for every episode
+(:mod:`~slipadapt.kernels.descent`),
+about 13% of a sweep's Euler steps. When the queue is
 empty and fewer than :data:`DRAIN_LANES` lanes are still busy, the rest of
 their work runs on the scalar kernel, which is faster than a mostly idle
 vector.
@@ -35,6 +39,7 @@ from numba import types
 from numba.typed import Dict, List
 
 from ..status import EpisodeEnd
+from .descent import D_VX, D_VY, D_X, D_Y, descent_steps, descent_table
 from .euler import DEG, euler_episode
 from .layout import (
     N_LOG,
@@ -157,6 +162,25 @@ def start_episode(S, j, alpha_deg, stiffness, p):
 
 
 @_jit
+def skip_descent(S, j, table, top, fell, n_steps):
+    """Move lane ``j``'s new episode along the shared apex descent to the step before its first
+    touchdown or fall (:mod:`~slipadapt.kernels.descent`); return the steps skipped.
+
+    Those steps are exactly what :func:`advance` would compute. The leg length
+    is left at l0: in flight it is not used, and the touchdown step sets it.
+    """
+    i = descent_steps(table, top, fell, S[S_YTD, j])
+    S[S_X, j] = table[i, D_X]
+    S[S_Y, j] = table[i, D_Y]
+    S[S_VX, j] = table[i, D_VX]
+    S[S_VY, j] = table[i, D_VY]
+    S[S_STEPS, j] = i
+    if i >= n_steps:
+        S[S_RUN, j] = 0.0
+    return i
+
+
+@_jit
 def finish_episode(S, j, dt, rec):
     """Write lane ``j``'s finished episode as an :func:`euler_episode` record; return its status."""
     rec[O_DISTANCE] = S[S_X, j]
@@ -175,12 +199,14 @@ def finish_episode(S, j, dt, rec):
 
 @_jit
 def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
-              adapt_stiffness, interp, p, n_steps, cache_rows, status, out, stats):
+              adapt_stiffness, interp, p, n_steps, cache_rows, descent, top, fell, status, out, stats):
     """Every lifetime (all rule pairs) of the given ``starts``, in lanes.
 
     Writes ``status[r, s]`` and ``out[r, s]`` for every pair r and start s in
     ``starts``, exactly as :func:`~slipadapt.kernels.learning.lifetime_batch`,
-    and adds the work done to ``stats`` (see :data:`STATS`).
+    and adds the work done to ``stats`` (see :data:`STATS`). ``descent``,
+    ``top`` and ``fell`` are :func:`~slipadapt.kernels.descent.descent_table`
+    of ``p``: each new episode starts at its first touchdown.
     """
     n_pairs = angle_rules.shape[0]
     S = np.zeros((N_STATE, LANES))
@@ -192,6 +218,7 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
     d_prev = np.zeros(LANES)
     ready = np.full(LANES, -1, np.int64)  # status of the lane's finished episode, -1: begin a lifetime
     busy = np.zeros(LANES, np.bool_)  # the lane is simulating an episode
+    skipped = np.zeros(LANES)  # steps of the lane's episode taken from the shared descent
     recs = np.empty((LANES, N_OUT))
     caches = List()
     for _ in range(LANES):
@@ -250,6 +277,7 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                     stats[3] += recs[j, O_STEPS]
                     continue
                 start_episode(S, j, a, kk, p)
+                skipped[j] = skip_descent(S, j, descent, top, fell, n_steps)
                 busy[j] = True
                 running += 1
                 break
@@ -271,6 +299,7 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                 ready[j] = st
                 stats[0] += 1.0
                 stats[1] += recs[j, O_STEPS]
+                stats[4] += skipped[j]
                 memo_store(caches[j], cache_recs[j], alpha[j], k[j], recs[j], st)
 
 
@@ -311,15 +340,17 @@ def _drain(s, r, e, alpha, k, d_prev, alpha0, k0, first_status, first_rec, angle
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
 def _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
-                 adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, status, out, stats):
+                 adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, descent, top, fell, status, out,
+                 stats):
     for t in nb.prange(tasks.shape[0]):
         lane_task(tasks[t, :n_task_starts[t]], alpha0, k0, first_status, first_rec, angle_rules,
-                  stiffness_rules, adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, status, out,
-                  stats[t])
+                  stiffness_rules, adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, descent, top,
+                  fell, status, out, stats[t])
 
 
-STATS = ("simulated_episodes", "simulated_steps", "memo_episodes", "memo_steps")
-"""What :func:`lanes_batch` returns: episodes simulated and their Euler steps, then those the memo served."""
+STATS = ("simulated_episodes", "simulated_steps", "memo_episodes", "memo_steps", "descent_steps")
+"""What :func:`lanes_batch` returns: episodes simulated and their Euler steps, then those the memo
+served, then how many of the simulated steps the shared apex descent supplied (see :func:`skip_descent`)."""
 
 
 def lanes_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
@@ -349,7 +380,9 @@ def lanes_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rule
         mine = np.arange(t, n, n_tasks, dtype=np.int64)
         tasks[t, :mine.size] = mine
         n_task_starts[t] = mine.size
+    descent, top, fell = descent_table(p, n_steps)
     with nb.parallel_chunksize(1):
         _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
-                     adapt_angle, adapt_stiffness, interp, p, n_steps, max(int(cache_rows), 1), status, out, stats)
+                     adapt_angle, adapt_stiffness, interp, p, n_steps, max(int(cache_rows), 1), descent, top, fell,
+                     status, out, stats)
     return dict(zip(STATS, stats.sum(axis=0).tolist()))
