@@ -13,14 +13,23 @@ from slipadapt.grid import Grid
 from slipadapt.interpretation import DEFAULT, PAPER_LITERAL, Distance, Interpretation, SuccessCriterion
 from slipadapt.kernels import lanes
 from slipadapt.kernels.descent import descent_table
-from slipadapt.kernels.euler import euler_episode
+from slipadapt.kernels.euler import _step, euler_episode
 from slipadapt.kernels.lanes import (
     LANES,
     N_STATE,
     S_RUN,
+    S_STANCE,
+    S_STEPS,
+    S_VX,
+    S_VY,
+    S_X,
+    S_Y,
+    S_YTD,
     TASKS,
     advance,
     finish_episode,
+    fly,
+    fly_pair,
     lanes_batch,
     skip_descent,
     start_episode,
@@ -32,8 +41,9 @@ from slipadapt.rules import all_rule_sets, rules_array
 RULES = rules_array(all_rule_sets())
 
 
-def lane_episodes(alphas, ks, params, descent=False):
-    """Run one episode per lane through start_episode/(skip_descent)/advance/finish_episode."""
+def lane_episodes(alphas, ks, params, descent=False, flights=False):
+    """Run one episode per lane as lane_task does: start_episode, skip_descent if ``descent``,
+    bursts of advance with (if ``flights``) fly_pair/fly for the lanes in flight after each, finish_episode."""
     p = params.as_array()
     S = np.zeros((N_STATE, len(alphas)))
     table = descent_table(p, params.n_steps)
@@ -43,6 +53,12 @@ def lane_episodes(alphas, ks, params, descent=False):
             skip_descent(S, j, *table, params.n_steps)
     while (S[S_RUN] > 0).any():
         advance(S, 7, p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT], float(params.n_steps))
+        if flights:
+            flying = [j for j in range(len(alphas)) if S[S_RUN, j] > 0 and S[S_STANCE, j] == 0]
+            for a, b in zip(flying[::2], flying[1::2]):
+                fly_pair(S, a, b, p[P_GRAVITY], p[P_DT], float(params.n_steps))
+            if len(flying) % 2:
+                fly(S, flying[-1], p[P_GRAVITY], p[P_DT], float(params.n_steps))
     recs = np.empty((len(alphas), N_OUT))
     status = [finish_episode(S, j, p[P_DT], recs[j]) for j in range(len(alphas))]
     return status, recs
@@ -52,11 +68,11 @@ def lane_episodes(alphas, ks, params, descent=False):
 @given(alphas=st.lists(st.floats(15.0, 89.0), min_size=1, max_size=20),
        k=st.floats(1000.0, 80000.0), duration=st.sampled_from([0.05, 0.5, 3.0, 10.0]),
        start=st.sampled_from([{}, {"vy0": 1.2}, {"vy0": -0.5, "y0": 0.6}, {"gravity": 1.62}]),
-       descent=st.booleans())
-def test_lane_episodes_match_the_scalar_kernel(alphas, k, duration, start, descent):
+       descent=st.booleans(), flights=st.booleans())
+def test_lane_episodes_match_the_scalar_kernel(alphas, k, duration, start, descent, flights):
     params = SLIPParams(duration=duration, **start)
     ks = [k * (1 + 0.1 * j) for j in range(len(alphas))]
-    status, recs = lane_episodes(alphas, ks, params, descent)
+    status, recs = lane_episodes(alphas, ks, params, descent, flights)
     for j, (a, kj) in enumerate(zip(alphas, ks)):
         ref = np.empty(N_OUT)
         assert status[j] == euler_episode(a, kj, params.as_array(), params.n_steps, ref)
@@ -167,3 +183,54 @@ def test_run_pairs_engines_agree_and_path_length_uses_the_scalar_kernel():
     assert ENGINES == ("lanes", "scalar")
     with pytest.raises(InputError, match="engine must be one of"):
         run_pairs(rules, rules, True, True, first, DEFAULT, params, engine="gpu")
+
+
+def reference_flight(x, y, vx, vy, y_td, steps, n_steps, params):
+    """Flight by euler._step, step after step, up to the step that touches down or falls."""
+    p = params.as_array()
+    l0, g, dt = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT]
+    while steps < n_steps:
+        xn, yn, vxn, vyn, _, _, _, fell, touched = _step(x, y, vx, vy, False, np.nan, l0, l0, g, dt, 1.0, y_td, 0.5)
+        if fell or touched:
+            break
+        x, y, vx, vy, steps = xn, yn, vxn, vyn, steps + 1
+    return (x, y, vx, vy, float(steps)), steps >= n_steps
+
+
+# y = vy = 0 makes a step land exactly on y = 0, which is not yet a fall
+FLIGHT = st.tuples(st.floats(-1.0, 5.0), st.just(0.0) | st.floats(0.05, 2.0), st.floats(-3.0, 6.0),
+                   st.just(0.0) | st.floats(-3.0, 4.0),
+                   st.integers(0, 900), st.integers(0, 600), st.sampled_from([-1, 0, 1]))
+
+
+def flight_lane(S, j, flight, params):
+    """Put a flight into lane j with its touchdown height exactly on its path (or one ulp beside it)."""
+    x, y, vx, vy, steps, on_path, nudge = flight
+    p = params.as_array()
+    dt, g = p[P_DT], p[P_GRAVITY]
+    steps = min(steps, params.n_steps - 1)
+    yi, vyi = y, vy
+    for _ in range(on_path):  # the heights the flight passes through, as the Euler steps compute them
+        yi, vyi = yi + dt * vyi, vyi + dt * -g
+    y_td = yi if nudge == 0 else np.nextafter(yi, nudge * np.inf)
+    S[:, j] = 0.0
+    S[S_X, j], S[S_Y, j], S[S_VX, j], S[S_VY, j], S[S_STEPS, j] = x, y, vx, vy, float(steps)
+    S[S_YTD, j], S[S_RUN, j] = y_td, 1.0
+    return reference_flight(x, y, vx, vy, y_td, steps, params.n_steps, params)
+
+
+@settings(max_examples=150, deadline=None)
+@given(first=FLIGHT, second=FLIGHT, duration=st.sampled_from([0.3, 1.0]))
+def test_fly_and_fly_pair_match_the_reference_step(first, second, duration):
+    params = SLIPParams(duration=duration)
+    p = params.as_array()
+    S = np.zeros((N_STATE, 2))
+    expected = [flight_lane(S, 0, first, params), flight_lane(S, 1, second, params)]
+    alone = S.copy()
+    fly_pair(S, 0, 1, p[P_GRAVITY], p[P_DT], float(params.n_steps))
+    for j in range(2):
+        fly(alone, j, p[P_GRAVITY], p[P_DT], float(params.n_steps))
+    for S_ in (S, alone):
+        for j, (state, ended) in enumerate(expected):
+            assert (S_[S_X, j], S_[S_Y, j], S_[S_VX, j], S_[S_VY, j], S_[S_STEPS, j]) == state
+            assert (S_[S_RUN, j] == 0.0) == ended

@@ -8,22 +8,27 @@ same pairs in the same order, same memo hits. Only the episodes the memo
 cannot serve are simulated, and those run in lanes: every lane holds one
 episode in a column of a (state, lane) array, and :func:`advance` steps all
 lanes with branch-free code that the compiler vectorises across lanes.
-Between bursts of :data:`SYNC_STEPS` steps, lanes whose episode ended go
+
+Four fifths of a sweep's Euler steps are flight, where the division and the
+square root that bound :func:`advance` are not needed. So a new episode does
+not start at the apex but at the step before its first touchdown, taken from
+the shared apex descent (:mod:`~slipadapt.kernels.descent`), and a lane found
+in flight after a burst flies on its own, two lanes at a time in scalar code
+(:func:`fly_pair`), up to the step before it lands; :func:`advance` then
+takes the touchdown step and the stance. Between bursts of
+:data:`SYNC_STEPS` steps, lanes whose episode ended go
 through the learning step (:func:`~slipadapt.kernels.learning.after_episode`,
 the same code as the scalar path) until they need a new episode, begin the
-next pair, or take the next start from the task's queue. A new episode does
-not start at the apex but at the step before its first touchdown: that
-first flight, up to its touchdown, is the same for every episode
-(:mod:`~slipadapt.kernels.descent`),
-about 13% of a sweep's Euler steps. When the queue is
+next pair, or take the next start from the task's queue. When the queue is
 empty and fewer than :data:`DRAIN_LANES` lanes are still busy, the rest of
 their work runs on the scalar kernel, which is faster than a mostly idle
 vector.
 
 Each lane performs exactly the floating-point operations of
 :func:`~slipadapt.kernels.euler._step` in the same order (selects replace
-branches; no fused multiply-adds), so results are bit for bit those of the
-scalar kernel (``tests/test_lanes.py``). The horizontal path length is not
+branches; no fused multiply-adds; a flight step is the same operations with
+a = (0, −g)), so results are bit for bit those of the scalar kernel
+(``tests/test_lanes.py``). The horizontal path length is not
 tracked, since that accumulator stops the compiler from vectorising the lane
 loop; :func:`slipadapt.batch.run_pairs` uses the scalar kernel for the
 ``path_length`` reading of D.
@@ -68,8 +73,9 @@ from .learning import _KEY, CACHE_ROWS, CONTINUE, after_episode, memo_recall, me
 
 LANES = 16
 """Starts in flight per task (one AVX-512 register holds 8 float64; 16 measured fastest)."""
-SYNC_STEPS = 32
-"""Euler steps between checks for finished lanes."""
+SYNC_STEPS = 64
+"""Euler steps of :func:`advance` between checks for lanes that finished or lifted off (64 measured
+fastest of 16–128 on the literal angle sweep, 2026-12-12)."""
 DRAIN_LANES = 6
 """Below this many busy lanes, with no start left to take, the task finishes on the scalar kernel."""
 TASKS = 16
@@ -178,6 +184,74 @@ def skip_descent(S, j, table, top, fell, n_steps):
     if i >= n_steps:
         S[S_RUN, j] = 0.0
     return i
+
+
+@_jit
+def fly(S, j, g, dt, n_steps):
+    """Run lane ``j``'s flight on its own, up to the step before it touches down or falls.
+
+    The same operations as a flight step of :func:`advance` (a = (0, −g)), in
+    registers and without the division and square root that every lane of
+    :func:`advance` pays; that step is left to :func:`advance`. A lane whose
+    step count reaches ``n_steps`` ends its episode, as in :func:`advance`.
+    """
+    ax = 0.0
+    ay = -g
+    x = S[S_X, j]
+    y = S[S_Y, j]
+    vx = S[S_VX, j]
+    vy = S[S_VY, j]
+    y_td = S[S_YTD, j]
+    steps = S[S_STEPS, j]
+    while steps < n_steps:
+        yn = y + dt * vy
+        if yn < 0.0 or (y > y_td and yn <= y_td):
+            break
+        x = x + dt * vx
+        y = yn
+        vx = vx + dt * ax
+        vy = vy + dt * ay
+        steps += 1.0
+    S[S_X, j] = x
+    S[S_Y, j] = y
+    S[S_VX, j] = vx
+    S[S_VY, j] = vy
+    S[S_STEPS, j] = steps
+    if steps >= n_steps:
+        S[S_RUN, j] = 0.0
+
+
+@_jit
+def fly_pair(S, a, b, g, dt, n_steps):
+    """:func:`fly` for lanes ``a`` and ``b``, both in flight.
+
+    A flight is a chain of dependent additions, so it runs at the latency of
+    one addition a step; two independent chains in one loop take about the
+    time of one. When either flight ends, the other goes on in :func:`fly`.
+    """
+    ax = 0.0
+    ay = -g
+    xa, ya, vxa, vya, tda, steps_a = S[S_X, a], S[S_Y, a], S[S_VX, a], S[S_VY, a], S[S_YTD, a], S[S_STEPS, a]
+    xb, yb, vxb, vyb, tdb, steps_b = S[S_X, b], S[S_Y, b], S[S_VX, b], S[S_VY, b], S[S_YTD, b], S[S_STEPS, b]
+    while steps_a < n_steps and steps_b < n_steps:
+        yna = ya + dt * vya
+        ynb = yb + dt * vyb
+        if yna < 0.0 or (ya > tda and yna <= tda) or ynb < 0.0 or (yb > tdb and ynb <= tdb):
+            break
+        xa = xa + dt * vxa
+        xb = xb + dt * vxb
+        ya = yna
+        yb = ynb
+        vxa = vxa + dt * ax
+        vxb = vxb + dt * ax
+        vya = vya + dt * ay
+        vyb = vyb + dt * ay
+        steps_a += 1.0
+        steps_b += 1.0
+    S[S_X, a], S[S_Y, a], S[S_VX, a], S[S_VY, a], S[S_STEPS, a] = xa, ya, vxa, vya, steps_a
+    S[S_X, b], S[S_Y, b], S[S_VX, b], S[S_VY, b], S[S_STEPS, b] = xb, yb, vxb, vyb, steps_b
+    fly(S, a, g, dt, n_steps)
+    fly(S, b, g, dt, n_steps)
 
 
 @_jit
@@ -291,6 +365,7 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                            adapt_stiffness, interp, p, n_steps, caches[j], cache_recs[j], status, out, stats)
             break
         advance(S, SYNC_STEPS, l0, g, dt, n_steps_f)
+        waiting = -1  # a lane in flight without a partner for fly_pair yet
         for j in range(LANES):
             if busy[j] and S[S_RUN, j] == 0.0:
                 st = finish_episode(S, j, dt, recs[j])
@@ -301,6 +376,14 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                 stats[1] += recs[j, O_STEPS]
                 stats[4] += skipped[j]
                 memo_store(caches[j], cache_recs[j], alpha[j], k[j], recs[j], st)
+            elif busy[j] and S[S_STANCE, j] == 0.0:
+                if waiting < 0:
+                    waiting = j
+                else:
+                    fly_pair(S, waiting, j, g, dt, n_steps_f)
+                    waiting = -1
+        if waiting >= 0:
+            fly(S, waiting, g, dt, n_steps_f)
 
 
 @_jit
