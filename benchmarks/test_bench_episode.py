@@ -11,9 +11,23 @@ from pathlib import Path
 
 import numba
 import numpy as np
+import pytest
 
+from slipadapt.kernels.descent import descent_table
 from slipadapt.kernels.euler import euler_batch, euler_episode
-from slipadapt.kernels.lanes import LANES, N_STATE, S_RUN, S_STEPS, SYNC_STEPS, advance, start_episode
+from slipadapt.kernels.lanes import (
+    LANES,
+    N_STATE,
+    S_RUN,
+    S_STANCE,
+    S_STEPS,
+    SYNC_STEPS,
+    advance,
+    fly,
+    fly_pair,
+    skip_descent,
+    start_episode,
+)
 from slipadapt.kernels.layout import O_STEPS, P_DT, P_GRAVITY, P_REST_LENGTH
 
 
@@ -59,40 +73,63 @@ def test_cli_baseline_second_process(benchmark, tmp_path):
 
 
 @numba.njit(cache=True)
-def _lanes_serial(alpha, k, p, n_steps, steps):
-    """The 1600 grid episodes through the lane kernel, 16 at a time (refilled as they end), one core."""
+def _lanes_serial(alpha, k, p, n_steps, steps, use_flights):
+    """The 1600 grid episodes through the lane kernel, 16 at a time (refilled as they end), one core.
+
+    With ``use_flights``, as :func:`slipadapt.kernels.lanes.lane_task` runs
+    them: each from the step before its first touchdown on the shared apex
+    descent, and each flight after a lift-off in ``fly_pair``; without, every
+    step in ``advance``. Returns the steps the descent supplied.
+    """
+    table, top, fell = descent_table(p, n_steps)
+    l0, g, dt = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT]
     S = np.zeros((N_STATE, LANES))
     owner = np.full(LANES, -1)
     nxt = 0
-    busy = 0
+    skipped = 0.0
     for j in range(LANES):
         start_episode(S, j, alpha[nxt], k[nxt], p)
+        if use_flights:
+            skipped += skip_descent(S, j, table, top, fell, n_steps)
         owner[j] = nxt
         nxt += 1
-        busy += 1
-    while busy > 0:
-        advance(S, SYNC_STEPS, p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT], float(n_steps))
+    while (owner >= 0).any():
+        advance(S, SYNC_STEPS, l0, g, dt, float(n_steps))
+        waiting = -1
         for j in range(LANES):
             if owner[j] >= 0 and S[S_RUN, j] == 0.0:
                 steps[owner[j]] = S[S_STEPS, j]
                 owner[j] = -1
-                busy -= 1
                 if nxt < alpha.shape[0]:
                     start_episode(S, j, alpha[nxt], k[nxt], p)
+                    if use_flights:
+                        skipped += skip_descent(S, j, table, top, fell, n_steps)
                     owner[j] = nxt
                     nxt += 1
-                    busy += 1
+            elif use_flights and owner[j] >= 0 and S[S_STANCE, j] == 0.0:
+                if waiting < 0:
+                    waiting = j
+                else:
+                    fly_pair(S, waiting, j, g, dt, float(n_steps))
+                    waiting = -1
+        if waiting >= 0:
+            fly(S, waiting, g, dt, float(n_steps))
+    return skipped
 
 
-def test_lane_steps_per_second_one_core(benchmark, grid_inputs):
+@pytest.mark.parametrize("use_flights", [True, False], ids=["as-in-sweeps", "advance-only"])
+def test_lane_steps_per_second_one_core(benchmark, grid_inputs, use_flights):
     params, alpha, k, status, out = grid_inputs
     p = params.as_array()
     steps = np.zeros(alpha.size)
-    _lanes_serial(alpha, k, p, params.n_steps, steps)
-    benchmark.pedantic(_lanes_serial, args=(alpha, k, p, params.n_steps, steps), rounds=20, iterations=1)
+    _lanes_serial(alpha, k, p, params.n_steps, steps, use_flights)
+    skipped = benchmark.pedantic(_lanes_serial, args=(alpha, k, p, params.n_steps, steps, use_flights),
+                                 rounds=20, iterations=1)
     euler_batch(alpha, k, p, params.n_steps, status, out)
     np.testing.assert_array_equal(steps, out[:, O_STEPS])  # the same episodes as the scalar kernel
-    rate = steps.sum() / benchmark.stats.stats.min
-    benchmark.extra_info["lane_steps_per_second"] = rate
-    print(f"\nlane kernel ({numba.config.NUMBA_NUM_THREADS} cores available, run on one): {rate:.3e} "
-          f"Euler steps/s over the 1600 baseline episodes")
+    t = benchmark.stats.stats.min
+    rate, integrated = steps.sum() / t, (steps.sum() - skipped) / t
+    benchmark.extra_info.update(lane_steps_per_second=rate, integrated_steps_per_second=integrated)
+    print(f"\nlane kernel, {'as in sweeps' if use_flights else 'advance only'} ({numba.config.NUMBA_NUM_THREADS} "
+          f"cores available, run on one): {rate:.3e} Euler steps/s over the 1600 baseline episodes, "
+          f"{integrated:.3e} integrated one by one")
