@@ -74,8 +74,8 @@ from .learning import _KEY, CACHE_ROWS, CONTINUE, after_episode, memo_recall, me
 LANES = 16
 """Starts in flight per task (one AVX-512 register holds 8 float64; 16 measured fastest)."""
 SYNC_STEPS = 64
-"""Euler steps of :func:`advance` between checks for lanes that finished or lifted off (64 measured
-fastest of 16–128 on the literal angle sweep, 2026-12-12)."""
+"""Euler steps of :func:`advance` between checks for lanes that finished or lifted off (on 100
+literal angle rule sets, 2026-12-12: 64 and 32 within this VM's noise, 16, 24 and 128 slower)."""
 DRAIN_LANES = 6
 """Below this many busy lanes, with no start left to take, the task finishes on the scalar kernel."""
 TASKS = 16
