@@ -203,7 +203,8 @@ def fly(S, j, g, dt, n_steps):
     vy = S[S_VY, j]
     y_td = S[S_YTD, j]
     steps = S[S_STEPS, j]
-    while steps < n_steps:
+    n = 0  # steps taken: counted as an integer, since step counts are whole numbers below 2**53
+    for _ in range(int(n_steps - steps)):
         yn = y + dt * vy
         if yn < 0.0 or (y > y_td and yn <= y_td):
             break
@@ -211,7 +212,8 @@ def fly(S, j, g, dt, n_steps):
         y = yn
         vx = vx + dt * ax
         vy = vy + dt * ay
-        steps += 1.0
+        n += 1
+    steps += n
     S[S_X, j] = x
     S[S_Y, j] = y
     S[S_VX, j] = vx
@@ -233,7 +235,8 @@ def fly_pair(S, a, b, g, dt, n_steps):
     ay = -g
     xa, ya, vxa, vya, tda, steps_a = S[S_X, a], S[S_Y, a], S[S_VX, a], S[S_VY, a], S[S_YTD, a], S[S_STEPS, a]
     xb, yb, vxb, vyb, tdb, steps_b = S[S_X, b], S[S_Y, b], S[S_VX, b], S[S_VY, b], S[S_YTD, b], S[S_STEPS, b]
-    while steps_a < n_steps and steps_b < n_steps:
+    n = 0
+    for _ in range(int(min(n_steps - steps_a, n_steps - steps_b))):
         yna = ya + dt * vya
         ynb = yb + dt * vyb
         if yna < 0.0 or (ya > tda and yna <= tda) or ynb < 0.0 or (yb > tdb and ynb <= tdb):
@@ -246,8 +249,9 @@ def fly_pair(S, a, b, g, dt, n_steps):
         vxb = vxb + dt * ax
         vya = vya + dt * ay
         vyb = vyb + dt * ay
-        steps_a += 1.0
-        steps_b += 1.0
+        n += 1
+    steps_a += n
+    steps_b += n
     S[S_X, a], S[S_Y, a], S[S_VX, a], S[S_VY, a], S[S_STEPS, a] = xa, ya, vxa, vya, steps_a
     S[S_X, b], S[S_Y, b], S[S_VX, b], S[S_VY, b], S[S_STEPS, b] = xb, yb, vxb, vyb, steps_b
     fly(S, a, g, dt, n_steps)
