@@ -58,4 +58,5 @@ def test_when_r5_is_used_depends_on_the_pairing():
     assert RuleSet.parse("Increase, Unfixed, Fixed, 0.12, 0.45").uses_r5(bw)
     assert RuleSet.parse("Decrease, Fixed, Unfixed, 0.12, 0.45").uses_r5(bw)
     assert not RuleSet.parse("Decrease, Fixed, Unfixed, 0.12, 0.45").uses_r5(inc_dec)
-    assert RuleSet.parse("Decrease, Unfixed, Fixed, 0.12, 0.45").behaviour(inc_dec) == "Decrease, Unfixed, Fixed, 0.12, 0.45"
+    decrease = "Decrease, Unfixed, Fixed, 0.12, 0.45"
+    assert RuleSet.parse(decrease).behaviour(inc_dec) == decrease

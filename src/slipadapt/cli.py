@@ -33,11 +33,14 @@ def model_options(f):
     d = SLIPParams()
     opts = [
         click.option("--mass", type=float, default=d.mass, show_default=True, help="Body mass m, kg."),
-        click.option("--rest-length", type=float, default=d.rest_length, show_default=True, help="Leg rest length l0, m."),
+        click.option("--rest-length", type=float, default=d.rest_length, show_default=True,
+                     help="Leg rest length l0, m."),
         click.option("--gravity", type=float, default=d.gravity, show_default=True, help="g, m/s^2."),
         click.option("--dt", type=float, default=d.dt, show_default=True, help="Euler time step, s."),
-        click.option("--duration", type=float, default=d.duration, show_default=True, help="Episode length counted as stable, s."),
-        click.option("--speed", "vx0", type=float, default=d.vx0, show_default=True, help="Start (apex) horizontal speed, m/s."),
+        click.option("--duration", type=float, default=d.duration, show_default=True,
+                     help="Episode length counted as stable, s."),
+        click.option("--speed", "vx0", type=float, default=d.vx0, show_default=True,
+                     help="Start (apex) horizontal speed, m/s."),
         click.option("--height", "y0", type=float, default=d.y0, show_default=True, help="Start (apex) height, m."),
     ]
     for opt in reversed(opts):
@@ -53,12 +56,17 @@ def grid_options(f):
     """Options for the grid of starts (defaults: the paper's 40 × 40, §2.2)."""
     d = Grid()
     opts = [
-        click.option("--alpha-min", type=float, default=d.alpha_min, show_default=True, help="Smallest attack angle, deg."),
-        click.option("--alpha-max", type=float, default=d.alpha_max, show_default=True, help="Largest attack angle, deg."),
+        click.option("--alpha-min", type=float, default=d.alpha_min, show_default=True,
+                     help="Smallest attack angle, deg."),
+        click.option("--alpha-max", type=float, default=d.alpha_max, show_default=True,
+                     help="Largest attack angle, deg."),
         click.option("--n-alpha", type=int, default=d.n_alpha, show_default=True, help="Number of attack angles."),
-        click.option("--stiffness-min", type=float, default=d.stiffness_min, show_default=True, help="Smallest stiffness, N/m."),
-        click.option("--stiffness-max", type=float, default=d.stiffness_max, show_default=True, help="Largest stiffness, N/m."),
-        click.option("--n-stiffness", type=int, default=d.n_stiffness, show_default=True, help="Number of stiffnesses."),
+        click.option("--stiffness-min", type=float, default=d.stiffness_min, show_default=True,
+                     help="Smallest stiffness, N/m."),
+        click.option("--stiffness-max", type=float, default=d.stiffness_max, show_default=True,
+                     help="Largest stiffness, N/m."),
+        click.option("--n-stiffness", type=int, default=d.n_stiffness, show_default=True,
+                     help="Number of stiffnesses."),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -395,7 +403,8 @@ def search() -> None:
 @search.command()
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="Result directory (resumed if it holds an unfinished search with the same settings).")
-@click.option("--sample", type=int, default=None, help="Search a uniform random sample of N pairs instead of all 640,000.")
+@click.option("--sample", type=int, default=None,
+              help="Search a uniform random sample of N pairs instead of all 640,000.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the sample.")
 @click.option("--chunk-pairs", type=click.IntRange(min=1), default=200, show_default=True,
               help="Pairs per chunk (the unit of resuming and of a Dask task).")

@@ -125,7 +125,8 @@ def build_report(out_dir: Path) -> list:
     b += [Heading("Every published number beside ours"),
           Paragraph(f"Mean absolute gap over the {len(gaps)} published learning rates (Fig. 7's pair is also "
                     f"Table 3's last row): {np.mean(gaps):.2f} percentage points (largest {max(gaps):.2f}). "
-                    f"The baseline is {'reproduced exactly' if base.stable_count == paper.BASELINE_STABLE else 'not reproduced'}."),
+                    f"The baseline is "
+                    f"{'reproduced exactly' if base.stable_count == paper.BASELINE_STABLE else 'not reproduced'}."),
           Table(("quantity", "paper", "ours", "gap (points)"), tuple(rows))]
 
     claims = []

@@ -163,7 +163,10 @@ def _deriv(x, y, vx, vy, foot_x, l0, g, w):
 
 @nb.njit(cache=True)
 def _stages(s, h, K, tmp, foot_x, l0, g, w, new):
-    """DOP853 stages 2 … 12 from ``s`` (K[0] = f(s) on entry) over step ``h``; writes the eighth-order state to ``new``."""
+    """DOP853 stages 2 … 12 from ``s`` (K[0] = f(s) on entry) over step ``h``.
+
+    Writes the eighth-order state to ``new``.
+    """
     for st in range(1, _N_STAGES):
         for i in range(4):
             acc = 0.0
@@ -260,7 +263,7 @@ def _locate(kind, s, h, fa, fb, K, Kp, tmp, foot_x, l0, g, w, new):
 
 @nb.njit(cache=True, inline="always")
 def _descent_time(d, v, g):
-    """Time τ > 0 (s) at which a ballistic body, now d (m) above a level with vertical speed v (m/s), descends through it.
+    """Time τ > 0 (s) at which a ballistic body descends through a level d (m) below it, vertical speed v (m/s).
 
     The later root of d + v·τ − g·τ²/2 = 0, with the body strictly above the
     level just before it; inf if there is none.
