@@ -19,12 +19,10 @@ from slipadapt.kernels.lanes import (
     LANES,
     N_STATE,
     S_RUN,
-    S_STANCE,
     S_STEPS,
     SYNC_STEPS,
     advance,
-    fly,
-    fly_pair,
+    fly_all,
     skip_descent,
     start_episode,
 )
@@ -78,7 +76,7 @@ def _lanes_serial(alpha, k, p, n_steps, steps, use_flights):
 
     With ``use_flights``, as :func:`slipadapt.kernels.lanes.lane_task` runs
     them: each from the step before its first touchdown on the shared apex
-    descent, and each flight after a lift-off in ``fly_pair``; without, every
+    descent, and each flight after a lift-off in ``fly_all``; without, every
     step in ``advance``. Returns the steps the descent supplied.
     """
     table, top, fell = descent_table(p, n_steps)
@@ -95,7 +93,6 @@ def _lanes_serial(alpha, k, p, n_steps, steps, use_flights):
         nxt += 1
     while (owner >= 0).any():
         advance(S, SYNC_STEPS, l0, g, dt, float(n_steps))
-        waiting = -1
         for j in range(LANES):
             if owner[j] >= 0 and S[S_RUN, j] == 0.0:
                 steps[owner[j]] = S[S_STEPS, j]
@@ -106,14 +103,8 @@ def _lanes_serial(alpha, k, p, n_steps, steps, use_flights):
                         skipped += skip_descent(S, j, table, top, fell, n_steps)
                     owner[j] = nxt
                     nxt += 1
-            elif use_flights and owner[j] >= 0 and S[S_STANCE, j] == 0.0:
-                if waiting < 0:
-                    waiting = j
-                else:
-                    fly_pair(S, waiting, j, g, dt, float(n_steps))
-                    waiting = -1
-        if waiting >= 0:
-            fly(S, waiting, g, dt, float(n_steps))
+        if use_flights:
+            fly_all(S, owner >= 0, g, dt, float(n_steps))
     return skipped
 
 

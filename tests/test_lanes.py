@@ -18,7 +18,6 @@ from slipadapt.kernels.lanes import (
     LANES,
     N_STATE,
     S_RUN,
-    S_STANCE,
     S_STEPS,
     S_VX,
     S_VY,
@@ -29,6 +28,7 @@ from slipadapt.kernels.lanes import (
     advance,
     finish_episode,
     fly,
+    fly_all,
     fly_pair,
     lanes_batch,
     skip_descent,
@@ -43,7 +43,7 @@ RULES = rules_array(all_rule_sets())
 
 def lane_episodes(alphas, ks, params, descent=False, flights=False):
     """Run one episode per lane as lane_task does: start_episode, skip_descent if ``descent``,
-    bursts of advance with (if ``flights``) fly_pair/fly for the lanes in flight after each, finish_episode."""
+    bursts of advance with (if ``flights``) fly_all after each, finish_episode."""
     p = params.as_array()
     S = np.zeros((N_STATE, len(alphas)))
     table = descent_table(p, params.n_steps)
@@ -54,11 +54,7 @@ def lane_episodes(alphas, ks, params, descent=False, flights=False):
     while (S[S_RUN] > 0).any():
         advance(S, 7, p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT], float(params.n_steps))
         if flights:
-            flying = [j for j in range(len(alphas)) if S[S_RUN, j] > 0 and S[S_STANCE, j] == 0]
-            for a, b in zip(flying[::2], flying[1::2]):
-                fly_pair(S, a, b, p[P_GRAVITY], p[P_DT], float(params.n_steps))
-            if len(flying) % 2:
-                fly(S, flying[-1], p[P_GRAVITY], p[P_DT], float(params.n_steps))
+            fly_all(S, np.ones(len(alphas), np.bool_), p[P_GRAVITY], p[P_DT], float(params.n_steps))
     recs = np.empty((len(alphas), N_OUT))
     status = [finish_episode(S, j, p[P_DT], recs[j]) for j in range(len(alphas))]
     return status, recs
