@@ -17,6 +17,7 @@ from slipadapt.kernels.euler import _step, euler_episode
 from slipadapt.kernels.lanes import (
     LANES,
     N_STATE,
+    S_FELL,
     S_RUN,
     S_STEPS,
     S_VX,
@@ -182,15 +183,19 @@ def test_run_pairs_engines_agree_and_path_length_uses_the_scalar_kernel():
 
 
 def reference_flight(x, y, vx, vy, y_td, steps, n_steps, params):
-    """Flight by euler._step, step after step, up to the step that touches down or falls."""
+    """Flight by euler._step, step after step, up to the step that touches down or through the step
+    that falls. Returns the state, whether the episode ended and whether it fell."""
     p = params.as_array()
     l0, g, dt = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT]
+    fell = False
     while steps < n_steps:
         xn, yn, vxn, vyn, _, _, _, fell, touched = _step(x, y, vx, vy, False, np.nan, l0, l0, g, dt, 1.0, y_td, 0.5)
-        if fell or touched:
+        if touched:
             break
         x, y, vx, vy, steps = xn, yn, vxn, vyn, steps + 1
-    return (x, y, vx, vy, float(steps)), steps >= n_steps
+        if fell:
+            break
+    return (x, y, vx, vy, float(steps)), fell or steps >= n_steps, fell
 
 
 # y = vy = 0 makes a step land exactly on y = 0, which is not yet a fall
@@ -227,6 +232,7 @@ def test_fly_and_fly_pair_match_the_reference_step(first, second, duration):
     for j in range(2):
         fly(alone, j, p[P_GRAVITY], p[P_DT], float(params.n_steps))
     for S_ in (S, alone):
-        for j, (state, ended) in enumerate(expected):
+        for j, (state, ended, fell) in enumerate(expected):
             assert (S_[S_X, j], S_[S_Y, j], S_[S_VX, j], S_[S_VY, j], S_[S_STEPS, j]) == state
             assert (S_[S_RUN, j] == 0.0) == ended
+            assert (S_[S_FELL, j] == 1.0) == fell

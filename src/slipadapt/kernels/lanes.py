@@ -14,8 +14,10 @@ square root that bound :func:`advance` are not needed. So a new episode does
 not start at the apex but at the step before its first touchdown, taken from
 the shared apex descent (:mod:`~slipadapt.kernels.descent`), and a lane found
 in flight after a burst flies on its own, two lanes at a time in scalar code
-(:func:`fly_all`), up to the step before it lands; :func:`advance` then
-takes the touchdown step and the stance. Between bursts of
+(:func:`fly_all`), without testing the guards on the steps that
+:mod:`~slipadapt.kernels.flight` proves clear of them, up to the step before
+it lands or through the step that falls; :func:`advance` then takes the
+touchdown step and the stance. Between bursts of
 :data:`SYNC_STEPS` steps, lanes whose episode ended go
 through the learning step (:func:`~slipadapt.kernels.learning.after_episode`,
 the same code as the scalar path) until they need a new episode, begin the
@@ -46,6 +48,7 @@ from numba.typed import Dict, List
 from ..status import EpisodeEnd
 from .descent import D_VX, D_VY, D_X, D_Y, descent_steps, descent_table
 from .euler import DEG, euler_episode
+from .flight import clear_steps, coast, coast_pair
 from .layout import (
     N_LOG,
     N_OUT,
@@ -187,76 +190,81 @@ def skip_descent(S, j, table, top, fell, n_steps):
     return i
 
 
-@_jit
-def fly(S, j, g, dt, n_steps):
-    """Run lane ``j``'s flight on its own, up to the step before it touches down or falls.
+@_jit_inline
+def _land(S, j, x, y, vx, vy, steps, g, dt, n_steps):
+    """Guarded flight steps for lane ``j`` from this state up to the step before it touches down, or
+    through the step that falls; write the state back into the lane.
 
-    The same operations as a flight step of :func:`advance` (a = (0, −g)), in
-    registers and without the division and square root that every lane of
-    :func:`advance` pays; that step is left to :func:`advance`. A lane whose
-    step count reaches ``n_steps`` ends its episode, as in :func:`advance`.
+    The step that touches down is left to :func:`advance`; a fall ends the
+    episode here, as :func:`advance` would end it, and so does reaching
+    ``n_steps``.
     """
     ax = 0.0
     ay = -g
-    x = S[S_X, j]
-    y = S[S_Y, j]
-    vx = S[S_VX, j]
-    vy = S[S_VY, j]
     y_td = S[S_YTD, j]
-    steps = S[S_STEPS, j]
     n = 0  # steps taken: counted as an integer, since step counts are whole numbers below 2**53
+    fell = False
     for _ in range(int(n_steps - steps)):
         yn = y + dt * vy
-        if yn < 0.0 or (y > y_td and yn <= y_td):
+        if yn >= 0.0 and y > y_td and yn <= y_td:
             break
         x = x + dt * vx
         y = yn
         vx = vx + dt * ax
         vy = vy + dt * ay
         n += 1
+        if yn < 0.0:
+            fell = True
+            break
     steps += n
     S[S_X, j] = x
     S[S_Y, j] = y
     S[S_VX, j] = vx
     S[S_VY, j] = vy
     S[S_STEPS, j] = steps
-    if steps >= n_steps:
+    if fell:
+        S[S_FELL, j] = 1.0
+    if fell or steps >= n_steps:
         S[S_RUN, j] = 0.0
+
+
+@_jit
+def fly(S, j, g, dt, n_steps):
+    """Run lane ``j``'s flight on its own, up to the step before it touches down, or until it falls.
+
+    The same operations as a flight step of :func:`advance` (a = (0, −g)), in
+    registers and without the division and square root that every lane of
+    :func:`advance` pays. The steps that :func:`~slipadapt.kernels.flight.clear_steps`
+    proves clear of both guards are taken without testing them
+    (:func:`~slipadapt.kernels.flight.coast`), the rest one by one. The
+    touchdown step is left to :func:`advance`; a fall, or a step count that
+    reaches ``n_steps``, ends the episode, as in :func:`advance`.
+    """
+    x, y, vx, vy, steps = S[S_X, j], S[S_Y, j], S[S_VX, j], S[S_VY, j], S[S_STEPS, j]
+    n = clear_steps(y, vy, S[S_YTD, j], g, dt, n_steps - steps)
+    x, y, vx, vy = coast(x, y, vx, vy, n, g, dt)
+    _land(S, j, x, y, vx, vy, steps + n, g, dt, n_steps)
 
 
 @_jit
 def fly_pair(S, a, b, g, dt, n_steps):
     """:func:`fly` for lanes ``a`` and ``b``, both in flight.
 
-    A flight is a chain of dependent additions, so it runs at the latency of
-    one addition a step; two independent chains in one loop take about the
-    time of one. When either flight ends, the other goes on in :func:`fly`.
+    A flight is a chain of dependent additions, so two of them coast together
+    (:func:`~slipadapt.kernels.flight.coast_pair`) for as many steps as both
+    are clear, in not much more time than one (on this machine, 2026-12-13:
+    0.53 against 0.78 ns a lane-step); the longer flight then coasts on alone.
     """
-    ax = 0.0
-    ay = -g
-    xa, ya, vxa, vya, tda, steps_a = S[S_X, a], S[S_Y, a], S[S_VX, a], S[S_VY, a], S[S_YTD, a], S[S_STEPS, a]
-    xb, yb, vxb, vyb, tdb, steps_b = S[S_X, b], S[S_Y, b], S[S_VX, b], S[S_VY, b], S[S_YTD, b], S[S_STEPS, b]
-    n = 0
-    for _ in range(int(min(n_steps - steps_a, n_steps - steps_b))):
-        yna = ya + dt * vya
-        ynb = yb + dt * vyb
-        if yna < 0.0 or (ya > tda and yna <= tda) or ynb < 0.0 or (yb > tdb and ynb <= tdb):
-            break
-        xa = xa + dt * vxa
-        xb = xb + dt * vxb
-        ya = yna
-        yb = ynb
-        vxa = vxa + dt * ax
-        vxb = vxb + dt * ax
-        vya = vya + dt * ay
-        vyb = vyb + dt * ay
-        n += 1
-    steps_a += n
-    steps_b += n
-    S[S_X, a], S[S_Y, a], S[S_VX, a], S[S_VY, a], S[S_STEPS, a] = xa, ya, vxa, vya, steps_a
-    S[S_X, b], S[S_Y, b], S[S_VX, b], S[S_VY, b], S[S_STEPS, b] = xb, yb, vxb, vyb, steps_b
-    fly(S, a, g, dt, n_steps)
-    fly(S, b, g, dt, n_steps)
+    xa, ya, vxa, vya, steps_a = S[S_X, a], S[S_Y, a], S[S_VX, a], S[S_VY, a], S[S_STEPS, a]
+    xb, yb, vxb, vyb, steps_b = S[S_X, b], S[S_Y, b], S[S_VX, b], S[S_VY, b], S[S_STEPS, b]
+    na = clear_steps(ya, vya, S[S_YTD, a], g, dt, n_steps - steps_a)
+    nb = clear_steps(yb, vyb, S[S_YTD, b], g, dt, n_steps - steps_b)
+    both = min(na, nb)
+    xa, ya, vxa, vya, xb, yb, vxb, vyb = coast_pair(xa, ya, vxa, vya, xb, yb, vxb, vyb, both, g, dt)
+    xa, ya, vxa, vya = coast(xa, ya, vxa, vya, na - both, g, dt)
+    xb, yb, vxb, vyb = coast(xb, yb, vxb, vyb, nb - both, g, dt)
+    _land(S, a, xa, ya, vxa, vya, steps_a + na, g, dt, n_steps)
+    _land(S, b, xb, yb, vxb, vyb, steps_b + nb, g, dt, n_steps)
 
 
 @_jit_inline
@@ -387,6 +395,7 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                            adapt_stiffness, interp, p, n_steps, caches[j], cache_recs[j], status, out, stats)
             break
         advance(S, SYNC_STEPS, l0, g, dt, n_steps_f)
+        fly_all(S, busy, g, dt, n_steps_f)
         for j in range(LANES):
             if busy[j] and S[S_RUN, j] == 0.0:
                 st = finish_episode(S, j, dt, recs[j])
@@ -397,7 +406,6 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                 stats[1] += recs[j, O_STEPS]
                 stats[4] += skipped[j]
                 memo_store(caches[j], cache_recs[j], alpha[j], k[j], recs[j], st)
-        fly_all(S, busy, g, dt, n_steps_f)
 
 
 @_jit
