@@ -28,11 +28,12 @@ from slipadapt.interpretation import (
     ZeroDelta,
 )
 from slipadapt.kernels.euler import euler_episode
-from slipadapt.kernels.layout import N_OUT
+from slipadapt.kernels.layout import N_OUT, N_RULE, R_DECREASE_FIXED, R_DIRECTION, R_INCREASE_FIXED, R_R4, R_R5
 from slipadapt.kernels.learning import (
     episode_distance,
     lifetime_batch,
     outcome_sign,
+    rule_at,
     rule_change,
 )
 from slipadapt.lifetime import run_lifetime
@@ -237,3 +238,10 @@ def test_r5_changes_lifetimes_only_where_uses_r5_says(pairing):
             assert same, column
         differs.append(not same)
     assert any(differs)  # where R5 is used it does matter
+
+
+def test_rule_at_is_the_rule_row_in_its_layout():
+    assert (R_DIRECTION, R_INCREASE_FIXED, R_DECREASE_FIXED, R_R4, R_R5) == tuple(range(N_RULE))
+    rules = rules_array(all_rule_sets())
+    for r in (0, 417, 799):
+        assert rule_at(rules, r) == tuple(rules[r])

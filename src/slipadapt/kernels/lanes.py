@@ -42,14 +42,13 @@ import math
 
 import numba as nb
 import numpy as np
-from numba import types
-from numba.typed import Dict, List
 
 from ..status import EpisodeEnd
 from .descent import D_VX, D_VY, D_X, D_Y, descent_steps, descent_table
 from .euler import DEG, euler_episode
 from .flight import clear_steps, coast, coast_pair
 from .layout import (
+    I_MAX_EPISODES,
     N_LOG,
     N_OUT,
     O_DISTANCE,
@@ -72,7 +71,15 @@ from .layout import (
     P_X0,
     P_Y0,
 )
-from .learning import _KEY, CACHE_ROWS, CONTINUE, after_episode, memo_recall, memo_store
+from .learning import (
+    CACHE_ROWS,
+    CONTINUE,
+    after_episode,
+    episode_distance,
+    record_lifetime,
+    rule_at,
+)
+from .memo import capacity, clear, new_memos, recall, store
 
 LANES = 16
 """Starts in flight per task (one AVX-512 register holds 8 float64; 16 measured fastest)."""
@@ -301,16 +308,59 @@ def finish_episode(S, j, dt, rec):
     return _FALL if S[S_FELL, j] > 0.0 else _TIME
 
 
+M_STATUS, M_DISTANCE, M_STEPS = range(3)
+"""Values of a lane's memo (:mod:`~slipadapt.kernels.memo`): what the learning step needs of an
+episode (its status and D, m) and its Euler steps (for the work counts)."""
+
+
+@_jit_inline
+def memo_recall(memos, j, alpha, k):
+    """Lane ``j``'s memoised episode at (α, k): (status, D, steps), or status −1 if none."""
+    table, values, generation, _ = memos
+    row = recall(table, generation, j, alpha, k)
+    if row < 0:
+        return -1, np.nan, 0.0
+    return int(values[j, row, M_STATUS]), values[j, row, M_DISTANCE], values[j, row, M_STEPS]
+
+
+@_jit_inline
+def memo_store(memos, j, alpha, k, status, distance, steps):
+    """Memoise lane ``j``'s episode at (α, k), if its memo has a row left."""
+    table, values, generation, count = memos
+    row = store(table, values, generation, count, j, alpha, k)
+    if row >= 0:
+        values[j, row, M_STATUS] = status
+        values[j, row, M_DISTANCE] = distance
+        values[j, row, M_STEPS] = steps
+
+
 @_jit
-def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
-              adapt_stiffness, interp, p, n_steps, cache_rows, descent, top, fell, status, out, stats):
+def first_distances(first_status, first_rec, interp, p):
+    """D (m) of every start's stored first episode."""
+    d = np.empty(first_status.shape[0])
+    for s in range(d.shape[0]):
+        d[s] = episode_distance(first_status[s], first_rec[s], interp, p)
+    return d
+
+
+@_jit
+def lane_task(starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_rules, adapt_angle,
+              adapt_stiffness, interp, p, n_steps, cache_rows, table_size, descent, top, fell, status, out, stats):
     """Every lifetime (all rule pairs) of the given ``starts``, in lanes.
 
     Writes ``status[r, s]`` and ``out[r, s]`` for every pair r and start s in
     ``starts``, exactly as :func:`~slipadapt.kernels.learning.lifetime_batch`,
-    and adds the work done to ``stats`` (see :data:`STATS`). ``descent``,
-    ``top`` and ``fell`` are :func:`~slipadapt.kernels.descent.descent_table`
-    of ``p``: each new episode starts at its first touchdown.
+    and adds the work done to ``stats`` (see :data:`STATS`). ``first_d`` is
+    :func:`first_distances`; each lane's memo holds ``cache_rows`` episodes in
+    a hash table of ``table_size`` (:func:`~slipadapt.kernels.memo.capacity`).
+    ``descent``, ``top`` and ``fell`` are
+    :func:`~slipadapt.kernels.descent.descent_table` of ``p``: each new
+    episode starts at its first touchdown.
+
+    The learning step needs only an episode's status and D, so a lane keeps
+    just those (and the memo stores just those): no record is copied, and the
+    loop creates no array views and takes no dict from a list, whose
+    reference counts had cost about a sixth of a sweep's time.
     """
     n_pairs = angle_rules.shape[0]
     S = np.zeros((N_STATE, LANES))
@@ -321,13 +371,11 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
     k = np.zeros(LANES)
     d_prev = np.zeros(LANES)
     ready = np.full(LANES, -1, np.int64)  # status of the lane's finished episode, -1: begin a lifetime
+    ready_d = np.zeros(LANES)  # D of the lane's finished episode, m
     busy = np.zeros(LANES, np.bool_)  # the lane is simulating an episode
     skipped = np.zeros(LANES)  # steps of the lane's episode taken from the shared descent
-    recs = np.empty((LANES, N_OUT))
-    caches = List()
-    for _ in range(LANES):
-        caches.append(Dict.empty(key_type=_KEY, value_type=types.int64))
-    cache_recs = np.empty((LANES, cache_rows, N_OUT + 1))
+    rec = np.empty(N_OUT)
+    memos = new_memos(LANES, cache_rows, 3, table_size)
     no_log = np.empty((0, N_LOG))
     l0, g, dt = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT]
     n_steps_f = float(n_steps)
@@ -343,6 +391,7 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
             if busy[j] or start[j] < 0:
                 continue
             st = ready[j]
+            d = ready_d[j]
             ready[j] = -1
             while True:
                 s = start[j]
@@ -356,29 +405,30 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
                         queue += 1
                         s = start[j]
                         pair[j] = 0
-                        caches[j] = Dict.empty(key_type=_KEY, value_type=types.int64)
+                        clear(memos[2], memos[3], j)
                     episode[j] = 0
                     alpha[j] = alpha0[s]
                     k[j] = k0[s]
                     d_prev[j] = 0.0
                     st = first_status[s]
-                    recs[j, :] = first_rec[s]
+                    d = first_d[s]
                 r = pair[j]
-                code, a, kk, d = after_episode(episode[j], alpha[j], k[j], d_prev[j], st, recs[j],
-                                               angle_rules[r], stiffness_rules[r], adapt_angle,
-                                               adapt_stiffness, interp, p, out[r, s], no_log)
+                code, a, kk, d = after_episode(episode[j], alpha[j], k[j], d_prev[j], st, d,
+                                               rule_at(angle_rules, r), rule_at(stiffness_rules, r), adapt_angle,
+                                               adapt_stiffness, interp, no_log)
                 if code != CONTINUE:
                     status[r, s] = code
+                    record_lifetime(out[r, s], episode[j], a, kk, d)
                     st = -1
                     continue
                 episode[j] += 1
                 alpha[j] = a
                 k[j] = kk
                 d_prev[j] = d
-                st = memo_recall(caches[j], cache_recs[j], a, kk, recs[j])
+                st, d, steps = memo_recall(memos, j, a, kk)
                 if st >= 0:
                     stats[2] += 1.0
-                    stats[3] += recs[j, O_STEPS]
+                    stats[3] += steps
                     continue
                 start_episode(S, j, a, kk, p)
                 skipped[j] = skip_descent(S, j, descent, top, fell, n_steps)
@@ -391,66 +441,71 @@ def lane_task(starts, alpha0, k0, first_status, first_rec, angle_rules, stiffnes
             for j in range(LANES):
                 if busy[j]:
                     _drain(start[j], pair[j], episode[j], alpha[j], k[j], d_prev[j], alpha0, k0,
-                           first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
-                           adapt_stiffness, interp, p, n_steps, caches[j], cache_recs[j], status, out, stats)
+                           first_status, first_d, angle_rules, stiffness_rules, adapt_angle,
+                           adapt_stiffness, interp, p, n_steps, memos, j, status, out, stats)
             break
         advance(S, SYNC_STEPS, l0, g, dt, n_steps_f)
         fly_all(S, busy, g, dt, n_steps_f)
         for j in range(LANES):
             if busy[j] and S[S_RUN, j] == 0.0:
-                st = finish_episode(S, j, dt, recs[j])
+                st = finish_episode(S, j, dt, rec)
+                d = episode_distance(st, rec, interp, p)
                 busy[j] = False
                 running -= 1
                 ready[j] = st
+                ready_d[j] = d
                 stats[0] += 1.0
-                stats[1] += recs[j, O_STEPS]
+                stats[1] += rec[O_STEPS]
                 stats[4] += skipped[j]
-                memo_store(caches[j], cache_recs[j], alpha[j], k[j], recs[j], st)
+                memo_store(memos, j, alpha[j], k[j], st, d, rec[O_STEPS])
 
 
 @_jit
-def _drain(s, r, e, alpha, k, d_prev, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
-           adapt_angle, adapt_stiffness, interp, p, n_steps, cache, cache_rec, status, out, stats):
+def _drain(s, r, e, alpha, k, d_prev, alpha0, k0, first_status, first_d, angle_rules, stiffness_rules,
+           adapt_angle, adapt_stiffness, interp, p, n_steps, memos, j, status, out, stats):
     """Finish a lane's start on the scalar kernel: episode ``e`` at (α, k) of pair ``r``, then the rest.
 
-    The same steps as :func:`~slipadapt.kernels.learning.lifetime` with its
-    memo, written out so that the work done is counted in ``stats``.
+    The same steps as :func:`~slipadapt.kernels.learning.lifetime` with the
+    lane's memo, written out so that the work done is counted in ``stats``.
     """
     no_log = np.empty((0, N_LOG))
     rec = np.empty(N_OUT)
     n_pairs = angle_rules.shape[0]
     while True:
-        st = memo_recall(cache, cache_rec, alpha, k, rec)
+        st, d, steps = memo_recall(memos, j, alpha, k)
         if st >= 0:
             stats[2] += 1.0
-            stats[3] += rec[O_STEPS]
+            stats[3] += steps
         else:
             st = euler_episode(alpha, k, p, n_steps, rec)
+            d = episode_distance(st, rec, interp, p)
             stats[0] += 1.0
             stats[1] += rec[O_STEPS]
-            memo_store(cache, cache_rec, alpha, k, rec, st)
-        code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, st, rec, angle_rules[r], stiffness_rules[r],
-                                               adapt_angle, adapt_stiffness, interp, p, out[r, s], no_log)
-        e += 1
+            memo_store(memos, j, alpha, k, st, d, rec[O_STEPS])
+        code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, st, d, rule_at(angle_rules, r),
+                                               rule_at(stiffness_rules, r), adapt_angle, adapt_stiffness, interp,
+                                               no_log)
         while code != CONTINUE:
             status[r, s] = code
+            record_lifetime(out[r, s], e, alpha, k, d_prev)
             r += 1
             if r == n_pairs:
                 return
-            code, alpha, k, d_prev = after_episode(0, alpha0[s], k0[s], 0.0, first_status[s], first_rec[s],
-                                                   angle_rules[r], stiffness_rules[r], adapt_angle,
-                                                   adapt_stiffness, interp, p, out[r, s], no_log)
-            e = 1
+            e = 0
+            code, alpha, k, d_prev = after_episode(0, alpha0[s], k0[s], 0.0, first_status[s], first_d[s],
+                                                   rule_at(angle_rules, r), rule_at(stiffness_rules, r),
+                                                   adapt_angle, adapt_stiffness, interp, no_log)
+        e += 1
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
-def _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
-                 adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, descent, top, fell, status, out,
-                 stats):
+def _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_rules,
+                 adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, table_size, descent, top, fell,
+                 status, out, stats):
     for t in nb.prange(tasks.shape[0]):
-        lane_task(tasks[t, :n_task_starts[t]], alpha0, k0, first_status, first_rec, angle_rules,
-                  stiffness_rules, adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, descent, top,
-                  fell, status, out, stats[t])
+        lane_task(tasks[t, :n_task_starts[t]], alpha0, k0, first_status, first_d, angle_rules,
+                  stiffness_rules, adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, table_size,
+                  descent, top, fell, status, out, stats[t])
 
 
 STATS = ("simulated_episodes", "simulated_steps", "memo_episodes", "memo_steps", "descent_steps")
@@ -486,8 +541,11 @@ def lanes_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rule
         tasks[t, :mine.size] = mine
         n_task_starts[t] = mine.size
     descent, top, fell = descent_table(p, n_steps)
+    first_d = first_distances(first_status, first_rec, interp, p)
+    # a start's lifetimes in this batch simulate at most max_episodes - 1 episodes each
+    rows = max(min(int(cache_rows), angle_rules.shape[0] * max(int(interp[I_MAX_EPISODES]) - 1, 1)), 1)
     with nb.parallel_chunksize(1):
-        _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
-                     adapt_angle, adapt_stiffness, interp, p, n_steps, max(int(cache_rows), 1), descent, top, fell,
+        _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_rules,
+                     adapt_angle, adapt_stiffness, interp, p, n_steps, rows, capacity(rows), descent, top, fell,
                      status, out, stats)
     return dict(zip(STATS, stats.sum(axis=0).tolist()))

@@ -188,19 +188,21 @@ CONTINUE = -1
 
 
 @_jit_inline
-def after_episode(e, alpha, k, d_prev, status, rec, angle_rule, stiffness_rule, adapt_angle,
-                  adapt_stiffness, interp, p, out, log):
+def after_episode(e, alpha, k, d_prev, status, distance, angle_rule, stiffness_rule, adapt_angle,
+                  adapt_stiffness, interp, log):
     """The learning step after episode ``e`` (0-based) of a lifetime (§2.2).
 
     ``alpha`` (°) and ``k`` (N/m) are the episode's parameters, ``d_prev`` the
-    previous D (m), (``status``, ``rec``) the episode's result. Writes the
-    lifetime record ``out`` and, if it has rows, the log row ``e``. Returns
-    (code, α, k, D): code is :data:`CONTINUE` with the next episode's α and k,
-    or the :class:`LifetimeEnd` code of the finished lifetime.
+    previous D (m), ``status`` the episode's :class:`EpisodeEnd` and
+    ``distance`` its D (m, :func:`episode_distance`): the rules see nothing
+    else of an episode. The rules are rule arrays or tuples in their layout.
+    Writes, if ``log`` has rows, the log row ``e``. Returns (code, α, k, D):
+    code is :data:`CONTINUE` with the next episode's α and k, or the
+    :class:`LifetimeEnd` code of the finished lifetime with the α, k and D
+    that its record keeps (:func:`record_lifetime`).
     """
     max_episodes = int(interp[I_MAX_EPISODES])
     first_stable_ends = int(interp[I_SUCCESS]) == SuccessCriterion.FIRST_STABLE
-    distance = episode_distance(status, rec, interp, p)
     stable = status == _TIME
     has_delta = not (e == 0 and int(interp[I_FIRST_DELTA]) == FirstDelta.SKIP)
     delta = distance - d_prev if has_delta else np.nan
@@ -210,10 +212,6 @@ def after_episode(e, alpha, k, d_prev, status, rec, angle_rule, stiffness_rule, 
         log[e, E_DISTANCE] = distance
         log[e, E_DELTA] = delta
         log[e, E_STABLE] = 1.0 if stable else 0.0
-    out[L_EPISODES] = e + 1
-    out[L_ALPHA] = alpha
-    out[L_STIFFNESS] = k
-    out[L_DISTANCE] = distance
     if stable and first_stable_ends:
         return _SUCCESS, alpha, k, distance
     if e == max_episodes - 1:
@@ -232,10 +230,25 @@ def after_episode(e, alpha, k, d_prev, status, rec, angle_rule, stiffness_rule, 
         unfixed = fixed if int(interp[I_UNFIXED_SCALING]) == UnfixedScaling.ALL else 1.0
         k = k + rule_change(stiffness_rule, sign, delta, interp, fixed, unfixed)
     if not (interp[I_ALPHA_MIN] <= alpha <= interp[I_ALPHA_MAX]) or not (k > 0.0 and k < np.inf):
-        out[L_ALPHA] = alpha
-        out[L_STIFFNESS] = k
         return _UNSUITABLE, alpha, k, distance
     return CONTINUE, alpha, k, distance
+
+
+@_jit_inline
+def record_lifetime(out, e, alpha, k, distance):
+    """Write a finished lifetime's record ``out`` (length N_LIFE): the episodes run (e + 1 after
+    episode ``e``), the final α (°) and k (N/m) as :func:`after_episode` returned them, and D (m)."""
+    out[L_EPISODES] = e + 1
+    out[L_ALPHA] = alpha
+    out[L_STIFFNESS] = k
+    out[L_DISTANCE] = distance
+
+
+@_jit_inline
+def rule_at(rules, r):
+    """Rule set ``r`` of a (n, N_RULE) rule array as a tuple in the same layout (no array view)."""
+    return (rules[r, R_DIRECTION], rules[r, R_INCREASE_FIXED], rules[r, R_DECREASE_FIXED], rules[r, R_R4],
+            rules[r, R_R5])
 
 
 @_jit
@@ -257,15 +270,15 @@ def lifetime(alpha0, k0, angle_rule, stiffness_rule, adapt_angle, adapt_stiffnes
     d_prev = 0.0
     for e in range(int(interp[I_MAX_EPISODES])):
         if e == 0 and first_status >= 0:
-            code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, first_status, first_rec, angle_rule,
-                                                   stiffness_rule, adapt_angle, adapt_stiffness, interp, p,
-                                                   out, log)
+            status = first_status
+            distance = episode_distance(status, first_rec, interp, p)
         else:
             status = cached_episode(alpha, k, p, n_steps, rec, cache, cache_rec)
-            code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, status, rec, angle_rule,
-                                                   stiffness_rule, adapt_angle, adapt_stiffness, interp, p,
-                                                   out, log)
+            distance = episode_distance(status, rec, interp, p)
+        code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, status, distance, angle_rule,
+                                               stiffness_rule, adapt_angle, adapt_stiffness, interp, log)
         if code != CONTINUE:
+            record_lifetime(out, e, alpha, k, d_prev)
             return code
     return _EXHAUSTED
 
