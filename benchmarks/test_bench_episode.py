@@ -76,8 +76,9 @@ def _lanes_serial(alpha, k, p, n_steps, steps, use_flights):
 
     With ``use_flights``, as :func:`slipadapt.kernels.lanes.lane_task` runs
     them: each from the step before its first touchdown on the shared apex
-    descent, and each flight after a lift-off in ``fly_all``; without, every
-    step in ``advance``. Returns the steps the descent supplied.
+    descent, and each flight after a lift-off in ``fly_all`` (which also takes
+    the step that falls) before the lanes that ended are refilled; without,
+    every step in ``advance``. Returns the steps the descent supplied.
     """
     table, top, fell = descent_table(p, n_steps)
     l0, g, dt = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT]
@@ -93,6 +94,8 @@ def _lanes_serial(alpha, k, p, n_steps, steps, use_flights):
         nxt += 1
     while (owner >= 0).any():
         advance(S, SYNC_STEPS, l0, g, dt, float(n_steps))
+        if use_flights:
+            fly_all(S, owner >= 0, g, dt, float(n_steps))
         for j in range(LANES):
             if owner[j] >= 0 and S[S_RUN, j] == 0.0:
                 steps[owner[j]] = S[S_STEPS, j]
@@ -103,8 +106,6 @@ def _lanes_serial(alpha, k, p, n_steps, steps, use_flights):
                         skipped += skip_descent(S, j, table, top, fell, n_steps)
                     owner[j] = nxt
                     nxt += 1
-        if use_flights:
-            fly_all(S, owner >= 0, g, dt, float(n_steps))
     return skipped
 
 
