@@ -26,7 +26,7 @@ def _store(memos, j, a, k, v):
 
 @nb.njit
 def _clear(memos, j):
-    clear(memos[2], memos[3], j)
+    clear(memos, j)
 
 
 # few distinct values, so keys repeat, collide in small tables and include -0.0 beside 0.0

@@ -114,8 +114,12 @@ def coast(x, y, vx, vy, n, g, dt):
 
 @_jit_inline
 def coast_pair(xa, ya, vxa, vya, xb, yb, vxb, vyb, n, g, dt):
-    """:func:`coast` for two flights at once, ``n`` steps each: two independent chains of additions
-    run in about the time of one."""
+    """:func:`coast` for two flights at once, ``n`` steps each.
+
+    Written out rather than built from :func:`coast`, because the point is
+    that the two chains of dependent additions share one loop, where they
+    overlap (see :func:`~slipadapt.kernels.lanes.fly_pair` for the timing).
+    """
     ax = 0.0
     ay = -g
     if n > 0:

@@ -259,8 +259,9 @@ def fly_pair(S, a, b, g, dt, n_steps):
 
     A flight is a chain of dependent additions, so two of them coast together
     (:func:`~slipadapt.kernels.flight.coast_pair`) for as many steps as both
-    are clear, in not much more time than one (on this machine, 2026-12-13:
-    0.53 against 0.78 ns a lane-step); the longer flight then coasts on alone.
+    are clear; the longer flight then coasts on alone. On 200,000 typical
+    flights (this machine, 2026-12-13) that took 0.67 ns a lane-step, against
+    0.86 ns for :func:`fly` on each lane.
     """
     xa, ya, vxa, vya, steps_a = S[S_X, a], S[S_Y, a], S[S_VX, a], S[S_VY, a], S[S_STEPS, a]
     xb, yb, vxb, vyb, steps_b = S[S_X, b], S[S_Y, b], S[S_VX, b], S[S_VY, b], S[S_STEPS, b]
@@ -405,7 +406,7 @@ def lane_task(starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_
                         queue += 1
                         s = start[j]
                         pair[j] = 0
-                        clear(memos[2], memos[3], j)
+                        clear(memos, j)
                     episode[j] = 0
                     alpha[j] = alpha0[s]
                     k[j] = k0[s]

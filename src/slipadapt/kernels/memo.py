@@ -6,7 +6,7 @@ start (§2.2), so a memo of earlier episodes gives bit for bit what a new run
 would. The lane engine keeps one memo per lane and clears it when the lane
 takes a new start. A numba typed dict per lane, kept in a typed list, cost
 about 45 ns of reference counting for each access from the list; these
-tables are slices of three arrays and cost none.
+tables are slices of plain arrays and cost none.
 
 Keys are compared with float ``==``, as a dict compares them; the hash is
 taken of the bits of α + 0 and k + 0, so that −0 and +0, which compare
@@ -34,9 +34,9 @@ def capacity(rows: int) -> int:
 def new_memos(n_tables, rows, n_values, size):
     """``n_tables`` empty memos of ``rows`` entries with ``n_values`` float64 values each.
 
-    ``size`` is :func:`capacity` of ``rows``. Returns (table, values,
-    generation, count), to be passed to :func:`recall`, :func:`store` and
-    :func:`clear` with the memo's index.
+    ``size`` is :func:`capacity` of ``rows``. Returns ``memos`` = (table,
+    values, generation, count): :func:`recall` and :func:`store` take the
+    arrays they use, :func:`clear` the tuple, each with the memo's index.
     """
     table = np.zeros((n_tables, size, 4))
     values = np.empty((n_tables, rows, n_values))
@@ -94,7 +94,8 @@ def store(table, values, generation, count, j, alpha, k):
 
 
 @_jit_inline
-def clear(generation, count, j):
-    """Empty memo ``j``."""
+def clear(memos, j):
+    """Empty memo ``j`` of :func:`new_memos`' ``memos``."""
+    _, _, generation, count = memos
     generation[j] += 1.0
     count[j] = 0
