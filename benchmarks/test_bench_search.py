@@ -1,7 +1,7 @@
 """Issue 4: extrapolate the full 640,000-pair combined search from a timed sample (target <= 12 h).
 
 The full run hands out one job per angle rule set (its 800 pairs share the
-episode memo; :func:`slipadapt.search._jobs`), so the sample is a uniform
+episode memo; :func:`slipadapt.experiments.search._jobs`), so the sample is a uniform
 random draw of whole jobs: the mean time per job times 800 jobs estimates the
 total. 8 jobs = 6400 pairs are timed (the issue asks for at least 500).
 Run: ``pytest benchmarks/test_bench_search.py --benchmark-only -p no:cacheprovider -o addopts="" -s``.
@@ -11,10 +11,11 @@ import time
 
 import numpy as np
 
-from slipadapt.grid import Grid
-from slipadapt.interpretation import DEFAULT
-from slipadapt.params import SLIPParams
-from slipadapt.search import N_RULES, compute_chunk
+from slipadapt.experiments.search import compute_chunk
+from slipadapt.model.grid import Grid
+from slipadapt.model.interpretation import DEFAULT
+from slipadapt.model.params import SLIPParams
+from slipadapt.results.search import N_RULES
 
 SAMPLE_JOBS = 8
 

@@ -3,7 +3,7 @@
 real mix of a sweep (issue 4: at least 1e9 over both cores).
 
 One round each (a sweep is long), in memory (no store), for both engines of
-:func:`slipadapt.batch.run_pairs`. For the lane engine the kernel's own count
+:func:`slipadapt.simulation.engine.run_lifetimes`. For the lane engine the kernel's own count
 of the work gives three rates: Euler steps of the simulated episodes per
 second; of those, the steps integrated one by one, in lanes or the drain (the rest come
 from the shared apex descent, computed once per batch); and the "effective"
@@ -16,20 +16,20 @@ import numba
 import numpy as np
 import pytest
 
-from slipadapt.batch import FirstEpisodes, run_pairs
-from slipadapt.grid import Grid
-from slipadapt.interpretation import DEFAULT, PAPER_LITERAL
 from slipadapt.kernels.lanes import lanes_batch
 from slipadapt.kernels.layout import N_LIFE
-from slipadapt.params import SLIPParams
-from slipadapt.rules import all_rule_sets, rules_array
+from slipadapt.model.grid import Grid
+from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL
+from slipadapt.model.params import SLIPParams
+from slipadapt.model.rules import all_rule_sets, rules_array
+from slipadapt.simulation.engine import FirstEpisodes, RulePairs, run_lifetimes
 
 
 def _lanes(ar, sr, angle, first, interp, params):
     n = ar.shape[0]
     status, out = np.empty((n, first.alpha0.size), np.int64), np.empty((n, first.alpha0.size, N_LIFE))
-    stats = lanes_batch(first.alpha0, first.stiffness0, first.status, first.record, ar, sr, angle, not angle,
-                        interp.as_array(), params.as_array(), params.n_steps, status, out)
+    stats = lanes_batch((ar, sr, angle, not angle), first.alpha0, first.stiffness0, first.status,
+                        first.distances(interp), interp.as_array(), params.as_array(), params.n_steps, status, out)
     return stats
 
 
@@ -57,8 +57,8 @@ def test_sweep_800_rule_sets(benchmark, parameter, reading, engine):
                  f"{integrated:.2e} integrated one by one), {stats['memo_episodes']:.3e} from the memo "
                  f"(effective {effective:.2e} steps/s)")
     else:
-        run_pairs(ar[:2], sr[:2], angle, not angle, first, interp, params, engine="scalar")
-        benchmark.pedantic(run_pairs, args=(ar, sr, angle, not angle, first, interp, params),
+        run_lifetimes(RulePairs(ar[:2], sr[:2], angle, not angle), first, interp, engine="scalar")
+        benchmark.pedantic(run_lifetimes, args=(RulePairs(ar, sr, angle, not angle), first, interp),
                            kwargs={"engine": "scalar"}, rounds=1, iterations=1)
         line += f"{benchmark.stats.stats.min:.1f} s"
     print(line + " (targets: <= 120 s, issue 4 <= 45 s)")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from slipadapt import Grid, SLIPParams, baseline_map, load_baseline, save_baseline
-from slipadapt.episode import run_episode
+from slipadapt.simulation.episode import run_episode
 
 
 def test_baseline_is_60_of_1600():

@@ -36,7 +36,7 @@ def test_episode_human_output_says_what_happened():
 
 @pytest.mark.parametrize("suffix", [".csv", ".parquet"])
 def test_episode_trajectory_file(tmp_path, suffix):
-    from slipadapt.store import read_table
+    from slipadapt.results.store import read_table
 
     path = tmp_path / f"traj{suffix}"
     r = run("episode", "--alpha", "68", "--stiffness", "20000", "--duration", "1", "--trajectory", str(path))

@@ -10,7 +10,7 @@ from slipadapt import SLIPParams
 from slipadapt.kernels.descent import D_VX, D_VY, D_X, D_Y, descent_steps, descent_table
 from slipadapt.kernels.euler import DEG, euler_trajectory
 from slipadapt.kernels.layout import N_TRAJ, T_PHASE, T_VX, T_VY, T_X, T_Y
-from slipadapt.status import PHASE_STANCE
+from slipadapt.model.status import PHASE_STANCE
 
 PARAMS = st.builds(SLIPParams, y0=st.floats(0.2, 2.0), vy0=st.floats(-2.0, 2.0),
                    gravity=st.sampled_from([9.81, 1.62, 0.0, -1.0]), duration=st.sampled_from([0.05, 0.4, 3.0]))

@@ -23,8 +23,8 @@ from slipadapt.kernels.layout import (
     T_X,
     T_Y,
 )
-from slipadapt.params import SLIPParams
-from slipadapt.status import EpisodeEnd
+from slipadapt.model.params import SLIPParams
+from slipadapt.model.status import EpisodeEnd
 
 P = SLIPParams()
 

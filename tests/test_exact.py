@@ -33,8 +33,8 @@ from slipadapt.kernels.layout import (
     T_X,
     T_Y,
 )
-from slipadapt.params import SLIPParams
-from slipadapt.status import PHASE_FLIGHT, PHASE_STANCE, EpisodeEnd
+from slipadapt.model.params import SLIPParams
+from slipadapt.model.status import PHASE_FLIGHT, PHASE_STANCE, EpisodeEnd
 
 P = SLIPParams()
 TIME = int(EpisodeEnd.TIME)

@@ -2,16 +2,14 @@
 
 import numpy as np
 import pytest
+from helpers import run_pairs
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_learning import OPTION
 
 from slipadapt import SLIPParams
-from slipadapt.batch import ENGINES, FirstEpisodes, run_pairs
 from slipadapt.errors import InputError
-from slipadapt.grid import Grid
-from slipadapt.interpretation import DEFAULT, PAPER_LITERAL, Distance, Interpretation, SuccessCriterion
-from slipadapt.kernels import lanes
+from slipadapt.kernels import learning
 from slipadapt.kernels.descent import descent_table
 from slipadapt.kernels.euler import _step, euler_episode
 from slipadapt.kernels.lanes import (
@@ -25,7 +23,6 @@ from slipadapt.kernels.lanes import (
     S_X,
     S_Y,
     S_YTD,
-    TASKS,
     advance,
     finish_episode,
     fly,
@@ -36,8 +33,11 @@ from slipadapt.kernels.lanes import (
     start_episode,
 )
 from slipadapt.kernels.layout import N_LIFE, N_OUT, O_PATH, P_DT, P_GRAVITY, P_REST_LENGTH
-from slipadapt.kernels.learning import CACHE_ROWS, lifetime_batch
-from slipadapt.rules import all_rule_sets, rules_array
+from slipadapt.kernels.learning import CACHE_ROWS, TASKS, first_distances, lifetime_batch
+from slipadapt.model.grid import Grid
+from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL, Distance, Interpretation, SuccessCriterion
+from slipadapt.model.rules import all_rule_sets, rules_array
+from slipadapt.simulation.engine import ENGINES, FirstEpisodes
 
 RULES = rules_array(all_rule_sets())
 
@@ -79,16 +79,18 @@ def test_lane_episodes_match_the_scalar_kernel(alphas, k, duration, start, desce
 
 def both_engines(angle_rules, stiffness_rules, adapt_angle, adapt_stiffness, grid, interp, params, rows, tasks=None):
     first = FirstEpisodes.run(grid, params)
-    args = (first.alpha0, first.stiffness0, first.status, first.record, angle_rules, stiffness_rules,
-            adapt_angle, adapt_stiffness, interp.as_array(), params.as_array(), params.n_steps)
+    learner = (angle_rules, stiffness_rules, adapt_angle, adapt_stiffness)
+    first_d = first_distances(first.status, first.record, interp.as_array(), params.as_array())
+    args = (first.alpha0, first.stiffness0, first.status, first_d, interp.as_array(), params.as_array(),
+            params.n_steps)
     shape = (angle_rules.shape[0], grid.size)
     s1, o1 = np.empty(shape, np.int64), np.empty(shape + (N_LIFE,))
     s2, o2 = np.empty(shape, np.int64), np.empty(shape + (N_LIFE,))
-    lifetime_batch(*args, s1, o1, cache_rows=rows)
+    lifetime_batch(learner, 0, *args, s1, o1, cache_rows=rows)
     with pytest.MonkeyPatch.context() as mp:
         if tasks is not None:  # few tasks: lanes fill up and take starts from the queue even on small grids
-            mp.setattr(lanes, "TASKS", tasks)
-        stats = lanes_batch(*args, s2, o2, cache_rows=rows)
+            mp.setattr(learning, "TASKS", tasks)
+        stats = lanes_batch(learner, *args, s2, o2, cache_rows=rows)
     # every episode after the stored first one was either simulated or served by the memo
     assert stats["simulated_episodes"] + stats["memo_episodes"] == o2[:, :, 0].sum() - o2[:, :, 0].size
     assert stats["simulated_steps"] >= stats["simulated_episodes"]
@@ -157,13 +159,14 @@ def test_lanes_without_pairs_or_stored_first_episodes():
     params = SLIPParams(duration=1.0)
     first = FirstEpisodes.run(grid, params)
     status = np.full((0, grid.size), 7, np.int64)
-    args = (first.alpha0, first.stiffness0, first.status, first.record, RULES[:0], RULES[:0], True, True,
-            DEFAULT.as_array(), params.as_array(), params.n_steps)
-    stats = lanes_batch(*args, status, np.empty((0, grid.size, N_LIFE)))
+    first_d = first.distances(DEFAULT)
+    args = (first.alpha0, first.stiffness0, first.status, first_d, DEFAULT.as_array(), params.as_array(),
+            params.n_steps)
+    stats = lanes_batch((RULES[:0], RULES[:0], True, True), *args, status, np.empty((0, grid.size, N_LIFE)))
     assert stats["simulated_episodes"] == 0 and stats["memo_episodes"] == 0
     with pytest.raises(ValueError, match="stored first episode"):
-        lanes_batch(first.alpha0, first.stiffness0, np.full(grid.size, -1), first.record, RULES[:1], RULES[:1],
-                    True, True, DEFAULT.as_array(), params.as_array(), params.n_steps,
+        lanes_batch((RULES[:1], RULES[:1], True, True), first.alpha0, first.stiffness0, np.full(grid.size, -1),
+                    first_d, DEFAULT.as_array(), params.as_array(), params.n_steps,
                     np.empty((1, grid.size), np.int64), np.empty((1, grid.size, N_LIFE)))
 
 
@@ -173,13 +176,13 @@ def test_run_pairs_engines_agree_and_path_length_uses_the_scalar_kernel():
     first = FirstEpisodes.run(grid, params)
     rules = RULES[::160]
     for interp in (DEFAULT, DEFAULT.replace(distance=Distance.PATH_LENGTH)):
-        lanes = run_pairs(rules, rules, True, True, first, interp, params, engine="lanes")
-        scalar = run_pairs(rules, rules, True, True, first, interp, params, engine="scalar")
+        lanes = run_pairs(rules, rules, True, True, first, interp, engine="lanes")
+        scalar = run_pairs(rules, rules, True, True, first, interp, engine="scalar")
         np.testing.assert_array_equal(lanes[0], scalar[0])
         np.testing.assert_array_equal(lanes[1], scalar[1])
     assert ENGINES == ("lanes", "scalar")
     with pytest.raises(InputError, match="engine must be one of"):
-        run_pairs(rules, rules, True, True, first, DEFAULT, params, engine="gpu")
+        run_pairs(rules, rules, True, True, first, DEFAULT, engine="gpu")
 
 
 def reference_flight(x, y, vx, vy, y_td, steps, n_steps, params):

@@ -4,15 +4,17 @@ import math
 
 import numpy as np
 import pytest
+from helpers import run_pairs
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from naive import naive_lifetime
 
 from slipadapt import SLIPParams
-from slipadapt.batch import FirstEpisodes, run_pairs
-from slipadapt.episode import run_episode
-from slipadapt.grid import Grid
-from slipadapt.interpretation import (
+from slipadapt.kernels.euler import euler_episode
+from slipadapt.kernels.layout import N_OUT, N_RULE, R_DECREASE_FIXED, R_DIRECTION, R_INCREASE_FIXED, R_R4, R_R5
+from slipadapt.kernels.learning import episode_distance, outcome_sign, rule_at, rule_change
+from slipadapt.model.grid import Grid
+from slipadapt.model.interpretation import (
     DEFAULT,
     INTERPRETATION_FIELDS,
     PAPER_LITERAL,
@@ -27,18 +29,11 @@ from slipadapt.interpretation import (
     UnfixedScaling,
     ZeroDelta,
 )
-from slipadapt.kernels.euler import euler_episode
-from slipadapt.kernels.layout import N_OUT, N_RULE, R_DECREASE_FIXED, R_DIRECTION, R_INCREASE_FIXED, R_R4, R_R5
-from slipadapt.kernels.learning import (
-    episode_distance,
-    lifetime_batch,
-    outcome_sign,
-    rule_at,
-    rule_change,
-)
-from slipadapt.lifetime import run_lifetime
-from slipadapt.rules import RuleSet, all_rule_sets, rules_array
-from slipadapt.status import LifetimeEnd
+from slipadapt.model.rules import RuleSet, all_rule_sets, rules_array
+from slipadapt.model.status import LifetimeEnd
+from slipadapt.simulation.engine import FirstEpisodes, RulePairs, run_lifetimes
+from slipadapt.simulation.episode import run_episode
+from slipadapt.simulation.lifetime import run_lifetime
 
 TOP_ANGLE = RuleSet.parse("Increase, Unfixed, Fixed, 0.67, 0.23")
 TOP_STIFFNESS = RuleSet.parse("Increase, Fixed, Fixed, 0.89, 1.00")
@@ -178,19 +173,19 @@ def test_batch_matches_single_lifetimes_with_and_without_memo():
     params = SLIPParams()
     first = FirstEpisodes.run(grid, params)
     rules = rules_array(all_rule_sets()[::37])
-    a_status, a_out = run_pairs(rules, rules, True, True, first, DEFAULT, params)
+    a_status, a_out = run_pairs(rules, rules, True, True, first, DEFAULT)
     for r in (0, 5, len(rules) - 1):
         for s in (0, 7, 29):
             single = run_lifetime(first.alpha0[s], first.stiffness0[s], all_rule_sets()[::37][r],
                                   all_rule_sets()[::37][r], DEFAULT, params)
             assert int(single.end) == a_status[r, s]
             assert single.episodes == a_out[r, s, 0]
-    status = np.empty_like(a_status)
-    out = np.empty_like(a_out)
-    lifetime_batch(first.alpha0, first.stiffness0, first.status, first.record, rules, rules, True, True,
-                   DEFAULT.as_array(), params.as_array(), params.n_steps, status, out, cache_rows=0)
-    np.testing.assert_array_equal(status, a_status)
-    np.testing.assert_array_equal(out, a_out)
+    no_memo = run_lifetimes(RulePairs(rules, rules, True, True), first, DEFAULT, engine="scalar", cache_rows=0)
+    np.testing.assert_array_equal(no_memo.end, a_status)
+    np.testing.assert_array_equal(no_memo.episodes, a_out[:, :, 0])
+    np.testing.assert_array_equal(no_memo.alpha, a_out[:, :, 1])
+    np.testing.assert_array_equal(no_memo.stiffness, a_out[:, :, 2])
+    np.testing.assert_array_equal(no_memo.distance, a_out[:, :, 3])
 
 
 def test_batch_is_the_same_on_one_thread():
@@ -201,11 +196,11 @@ def test_batch_is_the_same_on_one_thread():
     first = FirstEpisodes.run(grid, params)
     rules = rules_array(all_rule_sets()[::50])
     zero = np.zeros_like(rules)
-    s2, o2 = run_pairs(rules, zero, True, False, first, DEFAULT, params)
+    s2, o2 = run_pairs(rules, zero, True, False, first, DEFAULT)
     old = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        s1, o1 = run_pairs(rules, zero, True, False, first, DEFAULT, params)
+        s1, o1 = run_pairs(rules, zero, True, False, first, DEFAULT)
     finally:
         numba.set_num_threads(old)
     np.testing.assert_array_equal(s1, s2)
@@ -232,7 +227,7 @@ def test_r5_changes_lifetimes_only_where_uses_r5_says(pairing):
     for column in ("Increase, Fixed, Unfixed", "Increase, Unfixed, Fixed", "Decrease, Fixed, Unfixed",
                    "Decrease, Unfixed, Fixed", "Increase, Unfixed, Unfixed", "Decrease, Fixed, Fixed"):
         rules = [RuleSet.parse(f"{column}, 0.34, {r5}") for r5 in (0.01, 0.67)]
-        outs = [run_pairs(rules_array([r]), rules_array([r]), True, True, first, interp, params)[1] for r in rules]
+        outs = [run_pairs(rules_array([r]), rules_array([r]), True, True, first, interp)[1] for r in rules]
         same = np.array_equal(outs[0], outs[1])
         if not rules[0].uses_r5(pairing):
             assert same, column

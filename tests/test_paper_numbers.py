@@ -6,12 +6,12 @@ sets the two side by side. Counts are out of 1600 starts.
 
 import pytest
 
-from slipadapt import paper
-from slipadapt.batch import FirstEpisodes
-from slipadapt.grid import Grid
-from slipadapt.interpretation import DEFAULT, PAPER_LITERAL
-from slipadapt.params import SLIPParams
-from slipadapt.success import success_map
+from slipadapt.experiments.success import success_map
+from slipadapt.model import paper
+from slipadapt.model.grid import Grid
+from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL
+from slipadapt.model.params import SLIPParams
+from slipadapt.simulation.engine import FirstEpisodes
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +45,7 @@ def test_literal_reading_numbers_quoted_in_the_issue(first):
 
 @pytest.mark.slow
 def test_full_sweeps_of_the_default_reading(tmp_path):
-    from slipadapt.sweep import run_sweep
+    from slipadapt.experiments.sweep import run_sweep
 
     angle = run_sweep("angle", tmp_path / "a")
     stiffness = run_sweep("stiffness", tmp_path / "s")

@@ -5,7 +5,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from slipadapt.errors import InputError
-from slipadapt.rules import AMOUNTS, RuleSet, all_rule_sets
+from slipadapt.model.rules import AMOUNTS, RuleSet, all_rule_sets
 
 
 def test_amounts_are_the_tables_values():
@@ -50,7 +50,7 @@ def test_malformed_rule_sets_are_refused(text):
 
 
 def test_when_r5_is_used_depends_on_the_pairing():
-    from slipadapt.interpretation import AmountPairing
+    from slipadapt.model.interpretation import AmountPairing
 
     bw, inc_dec = AmountPairing.BETTER_WORSE, AmountPairing.INCREASE_DECREASE
     assert not RuleSet.parse("Increase, Unfixed, Unfixed, 0.12, 0.45").uses_r5(bw)

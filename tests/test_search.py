@@ -7,12 +7,13 @@ import signal
 import numpy as np
 import pytest
 
-from slipadapt.chunkstore import StoreMismatch
-from slipadapt.grid import Grid
-from slipadapt.interpretation import PAPER_LITERAL
-from slipadapt.rules import all_rule_sets
-from slipadapt.search import N_PAIRS, _jobs, compute_chunk, load_search, pair_indices, run_search
-from slipadapt.success import success_map
+from slipadapt.experiments.search import _jobs, compute_chunk, pair_indices, run_search
+from slipadapt.experiments.success import success_map
+from slipadapt.model.grid import Grid
+from slipadapt.model.interpretation import PAPER_LITERAL
+from slipadapt.model.rules import all_rule_sets
+from slipadapt.results.chunkstore import StoreMismatch
+from slipadapt.results.search import N_PAIRS, load_search
 
 GRID = Grid(n_alpha=6, n_stiffness=5)
 
@@ -109,7 +110,7 @@ class KillingExecutor:
     """A DaskExecutor on a given cluster that kills one worker after the first result."""
 
     def __init__(self, cluster):
-        from slipadapt.distributed import DaskExecutor
+        from slipadapt.experiments.distributed import DaskExecutor
 
         self.inner = DaskExecutor.__new__(DaskExecutor)
         from distributed import Client
@@ -143,9 +144,9 @@ def test_dask_run_with_a_worker_killed_matches_local(tmp_path, dask_cluster):
 
 
 def test_reproduce_with_search_runs_it_into_the_study_directory(tmp_path, monkeypatch):
-    import slipadapt.search as search_module
-    from slipadapt.reproduce import reproduce
-    from slipadapt.study import SEARCH_DIR
+    import slipadapt.experiments.search as search_module
+    from slipadapt.results.study_dir import SEARCH_DIR
+    from slipadapt.study.reproduce import reproduce
 
     calls = []
     real = search_module.run_search

@@ -3,12 +3,13 @@
 import numpy as np
 import pytest
 
-import slipadapt.sweep as sweep_module
-from slipadapt.chunkstore import StoreMismatch
-from slipadapt.grid import Grid
-from slipadapt.interpretation import DEFAULT, PAPER_LITERAL
-from slipadapt.rules import all_rule_sets
-from slipadapt.sweep import load_sweep, run_sweep
+import slipadapt.experiments.sweep as sweep_module
+from slipadapt.experiments.sweep import run_sweep
+from slipadapt.model.grid import Grid
+from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL
+from slipadapt.model.rules import all_rule_sets
+from slipadapt.results.chunkstore import StoreMismatch
+from slipadapt.results.sweep import load_sweep
 
 GRID = Grid(n_alpha=6, n_stiffness=5)
 RULES = all_rule_sets()[::25]  # 32 rule sets from every column
@@ -30,7 +31,7 @@ def test_results_do_not_depend_on_chunking(tmp_path, parameter):
 def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     clean = run_sweep("angle", tmp_path / "clean", grid=GRID, rules=RULES, chunk_rules=4)
     calls = {"n": 0}
-    real = sweep_module.run_pairs
+    real = sweep_module.run_lifetimes
 
     def interrupt_on_third(*args, **kw):
         calls["n"] += 1
@@ -38,14 +39,14 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
             raise KeyboardInterrupt
         return real(*args, **kw)
 
-    monkeypatch.setattr(sweep_module, "run_pairs", interrupt_on_third)
+    monkeypatch.setattr(sweep_module, "run_lifetimes", interrupt_on_third)
     with pytest.raises(KeyboardInterrupt):
         run_sweep("angle", tmp_path / "run", grid=GRID, rules=RULES, chunk_rules=4)
     chunks = tmp_path / "run" / "chunks"
     done = sorted(chunks.glob("chunk-*.parquet"))
     assert len(done) == 2 and not list(chunks.glob(".*tmp"))
     stamps = {p: p.stat().st_mtime_ns for p in done}
-    monkeypatch.setattr(sweep_module, "run_pairs", real)
+    monkeypatch.setattr(sweep_module, "run_lifetimes", real)
     calls["n"] = 0
     resumed = run_sweep("angle", tmp_path / "run", grid=GRID, rules=RULES, chunk_rules=4)
     assert {p: p.stat().st_mtime_ns for p in done} == stamps  # finished chunks untouched
@@ -68,3 +69,15 @@ def test_stored_sweep_reads_back(tmp_path):
     for x, y in zip(arrays(result), arrays(back)):
         np.testing.assert_array_equal(x, y)
     np.testing.assert_array_equal(back.success_rates, result.success_rates)
+
+
+def test_store_with_another_integrator_or_time_step_is_refused(tmp_path):
+    from slipadapt.model.params import SLIPParams
+
+    run_sweep("angle", tmp_path, grid=GRID, rules=RULES[:4], chunk_rules=4)
+    with pytest.raises(StoreMismatch, match="integrator"):
+        run_sweep("angle", tmp_path, grid=GRID, rules=RULES[:4], chunk_rules=4, integrator="exact")
+    with pytest.raises(StoreMismatch, match="params"):
+        run_sweep("angle", tmp_path, params=SLIPParams(dt=0.0005), grid=GRID, rules=RULES[:4], chunk_rules=4)
+    manifest = (tmp_path / "chunks" / "manifest.json").read_text()
+    assert '"integrator": "euler"' in manifest and '"dt": 0.001' in manifest

@@ -21,7 +21,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ..status import PHASE_FLIGHT, PHASE_STANCE, EpisodeEnd
+from ..model.status import PHASE_FLIGHT, PHASE_STANCE, EpisodeEnd
 from .layout import (
     O_DISTANCE,
     O_DURATION,

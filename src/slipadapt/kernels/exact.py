@@ -40,12 +40,14 @@ import numba as nb
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop853
 
-from ..status import PHASE_FLIGHT, PHASE_STANCE, EpisodeEnd
+from ..model.status import PHASE_FLIGHT, PHASE_STANCE, EpisodeEnd
+from .euler import BATCH_CHUNK
 from .layout import (
     N_TRAJ,
     O_DISTANCE,
     O_DURATION,
     O_FOOT_X,
+    O_PATH,
     O_STANCE,
     O_STANCE_PHASES,
     O_STEPS,
@@ -70,7 +72,7 @@ from .layout import (
     T_Y,
 )
 
-__all__ = ["ExactRun", "exact_episode", "EVENT_KINDS", "RTOL", "ATOL"]
+__all__ = ["ExactRun", "exact_episode", "exact_record", "exact_batch", "EVENT_KINDS", "RTOL", "ATOL"]
 
 DEG = math.pi / 180.0
 """Degrees to radians, written as Python's math.radians does it."""
@@ -294,7 +296,12 @@ def _row(traj, row, t, x, y, vx, vy, phase):
 
 @nb.njit(cache=True, inline="always")
 def _event(ev, n_ev, kind, t, x, y, vx, vy):
-    """Append an event row; returns the new count, or -1 when ``ev`` is full."""
+    """Append an event row; returns the new count, or -1 when ``ev`` is full.
+
+    An ``ev`` of 0 rows keeps no events and only counts them.
+    """
+    if ev.shape[0] == 0:
+        return n_ev + 1
     if n_ev >= ev.shape[0]:
         return -1
     ev[n_ev, 0] = kind
@@ -494,7 +501,33 @@ def _exact_kernel(alpha_deg, stiffness, p, out, record, traj, ev):
     out[O_VY] = s[3]
     out[O_STANCE] = 1.0 if stance else 0.0
     out[O_FOOT_X] = foot_x
+    out[O_PATH] = np.nan
     return status, n_rows, n_ev
+
+
+@nb.njit(cache=True)
+def exact_record(alpha_deg, stiffness, p, out):
+    """One exact episode (§2.1) that writes only its record into ``out``; returns its :class:`EpisodeEnd` code.
+
+    The same episode as :func:`exact_episode`, with no trajectory and no
+    event list, for the lifetime engines. The path length (``O_PATH``) is not
+    tracked and is NaN.
+    """
+    status, _, _ = _exact_kernel(alpha_deg, stiffness, p, out, False, np.empty((0, N_TRAJ)), np.empty((0, 6)))
+    return status
+
+
+@nb.njit(cache=True, parallel=True)
+def _exact_batch(alpha_deg, stiffness, p, status, out):
+    for i in nb.prange(alpha_deg.shape[0]):
+        status[i] = exact_record(alpha_deg[i], stiffness[i], p, out[i])
+
+
+def exact_batch(alpha_deg, stiffness, p, status, out):
+    """Run independent exact episodes ``alpha_deg[i], stiffness[i]`` in parallel, as
+    :func:`~slipadapt.kernels.euler.euler_batch` does for Euler."""
+    with nb.parallel_chunksize(BATCH_CHUNK):
+        _exact_batch(alpha_deg, stiffness, p, status, out)
 
 
 def exact_episode(alpha_deg: float, stiffness: float, p: np.ndarray, out: np.ndarray,

@@ -19,8 +19,8 @@ in flight after a burst flies on its own, two lanes at a time in scalar code
 it lands or through the step that falls; :func:`advance` then takes the
 touchdown step and the stance. Between bursts of
 :data:`SYNC_STEPS` steps, lanes whose episode ended go
-through the learning step (:func:`~slipadapt.kernels.learning.after_episode`,
-the same code as the scalar path) until they need a new episode, begin the
+through the learning step (:func:`~slipadapt.kernels.learning.learning_step`,
+the same code as the scalar path, for the paper's rules or a user's) until they need a new episode, begin the
 next pair, or take the next start from the task's queue. When the queue is
 empty and fewer than :data:`DRAIN_LANES` lanes are still busy, the rest of
 their work runs on the scalar kernel, which is faster than a mostly idle
@@ -32,8 +32,8 @@ branches; no fused multiply-adds; a flight step is the same operations with
 a = (0, −g)), so results are bit for bit those of the scalar kernel
 (``tests/test_lanes.py``). The horizontal path length is not
 tracked, since that accumulator stops the compiler from vectorising the lane
-loop; :func:`slipadapt.batch.run_pairs` uses the scalar kernel for the
-``path_length`` reading of D.
+loop; :func:`slipadapt.simulation.engine.run_lifetimes` uses the scalar kernel
+for the ``path_length`` reading of D. The lanes integrate with Euler only.
 """
 
 from __future__ import annotations
@@ -43,12 +43,11 @@ import math
 import numba as nb
 import numpy as np
 
-from ..status import EpisodeEnd
+from ..model.status import EpisodeEnd
 from .descent import D_VX, D_VY, D_X, D_Y, descent_steps, descent_table
 from .euler import DEG, euler_episode
 from .flight import clear_steps, coast, coast_pair
 from .layout import (
-    I_MAX_EPISODES,
     N_LOG,
     N_OUT,
     O_DISTANCE,
@@ -74,12 +73,17 @@ from .layout import (
 from .learning import (
     CACHE_ROWS,
     CONTINUE,
-    after_episode,
+    MEMORY_SLOTS,
+    compiled_for,
+    deal,
     episode_distance,
+    is_user_rule,
+    learning_step,
+    memo_rows,
     record_lifetime,
-    rule_at,
+    rule_pairs,
 )
-from .memo import capacity, clear, new_memos, recall, store
+from .memo import N_MEMO_VALUES, capacity, clear, new_memos, recall_episode, store_episode
 
 LANES = 16
 """Starts in flight per task (one AVX-512 register holds 8 float64; 16 measured fastest)."""
@@ -88,8 +92,6 @@ SYNC_STEPS = 64
 literal angle rule sets, 2026-12-12: 64 and 32 within this VM's noise, 16, 24 and 128 slower)."""
 DRAIN_LANES = 6
 """Below this many busy lanes, with no start left to take, the task finishes on the scalar kernel."""
-TASKS = 16
-"""Tasks a batch is split into (starts interleaved), handed to threads one at a time."""
 
 # rows of the lane state array
 S_X, S_Y, S_VX, S_VY, S_STANCE, S_FOOT, S_LEG, S_W, S_YTD, S_FDX = range(10)
@@ -309,61 +311,33 @@ def finish_episode(S, j, dt, rec):
     return _FALL if S[S_FELL, j] > 0.0 else _TIME
 
 
-M_STATUS, M_DISTANCE, M_STEPS = range(3)
-"""Values of a lane's memo (:mod:`~slipadapt.kernels.memo`): what the learning step needs of an
-episode (its status and D, m) and its Euler steps (for the work counts)."""
-
-
-@_jit_inline
-def memo_recall(memos, j, alpha, k):
-    """Lane ``j``'s memoised episode at (α, k): (status, D, steps), or status −1 if none."""
-    table, values, generation, _ = memos
-    row = recall(table, generation, j, alpha, k)
-    if row < 0:
-        return -1, np.nan, 0.0
-    return int(values[j, row, M_STATUS]), values[j, row, M_DISTANCE], values[j, row, M_STEPS]
-
-
-@_jit_inline
-def memo_store(memos, j, alpha, k, status, distance, steps):
-    """Memoise lane ``j``'s episode at (α, k), if its memo has a row left."""
-    table, values, generation, count = memos
-    row = store(table, values, generation, count, j, alpha, k)
-    if row >= 0:
-        values[j, row, M_STATUS] = status
-        values[j, row, M_DISTANCE] = distance
-        values[j, row, M_STEPS] = steps
+ST_SIMULATED_EPISODES, ST_SIMULATED_STEPS, ST_MEMO_EPISODES, ST_MEMO_STEPS, ST_DESCENT_STEPS = range(5)
+STATS = ("simulated_episodes", "simulated_steps", "memo_episodes", "memo_steps", "descent_steps")
+"""What :func:`lanes_batch` returns, in the order of the ``ST_*`` slots: episodes simulated and their
+Euler steps, then those the memo served, then how many of the simulated steps the shared apex descent
+supplied (see :func:`skip_descent`)."""
 
 
 @_jit
-def first_distances(first_status, first_rec, interp, p):
-    """D (m) of every start's stored first episode."""
-    d = np.empty(first_status.shape[0])
-    for s in range(d.shape[0]):
-        d[s] = episode_distance(first_status[s], first_rec[s], interp, p)
-    return d
-
-
-@_jit
-def lane_task(starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_rules, adapt_angle,
-              adapt_stiffness, interp, p, n_steps, cache_rows, table_size, descent, top, fell, status, out, stats):
-    """Every lifetime (all rule pairs) of the given ``starts``, in lanes.
+def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, n_steps, cache_rows, table_size,
+              descent, top, fell, status, out, stats):
+    """Every lifetime (all rule pairs of ``learner``) of the given ``starts``, in lanes.
 
     Writes ``status[r, s]`` and ``out[r, s]`` for every pair r and start s in
     ``starts``, exactly as :func:`~slipadapt.kernels.learning.lifetime_batch`,
-    and adds the work done to ``stats`` (see :data:`STATS`). ``first_d`` is
-    :func:`first_distances`; each lane's memo holds ``cache_rows`` episodes in
-    a hash table of ``table_size`` (:func:`~slipadapt.kernels.memo.capacity`).
-    ``descent``, ``top`` and ``fell`` are
-    :func:`~slipadapt.kernels.descent.descent_table` of ``p``: each new
-    episode starts at its first touchdown.
+    and adds the work done to ``stats`` (slots ``ST_*``). ``first_d`` is
+    :func:`~slipadapt.kernels.learning.first_distances`; each lane's memo holds
+    ``cache_rows`` episodes in a hash table of ``table_size``
+    (:func:`~slipadapt.kernels.memo.capacity`). ``descent``, ``top`` and
+    ``fell`` are :func:`~slipadapt.kernels.descent.descent_table` of ``p``:
+    each new episode starts at its first touchdown.
 
     The learning step needs only an episode's status and D, so a lane keeps
     just those (and the memo stores just those): no record is copied, and the
     loop creates no array views and takes no dict from a list, whose
     reference counts had cost about a sixth of a sweep's time.
     """
-    n_pairs = angle_rules.shape[0]
+    n_pairs = rule_pairs(learner)
     S = np.zeros((N_STATE, LANES))
     start = np.full(LANES, -1, np.int64)  # the lane's start, -1 once it has none
     pair = np.zeros(LANES, np.int64)  # the lane's current rule pair
@@ -375,8 +349,9 @@ def lane_task(starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_
     ready_d = np.zeros(LANES)  # D of the lane's finished episode, m
     busy = np.zeros(LANES, np.bool_)  # the lane is simulating an episode
     skipped = np.zeros(LANES)  # steps of the lane's episode taken from the shared descent
+    memory = np.zeros((LANES, MEMORY_SLOTS))  # a user rule's memory, per lane
     rec = np.empty(N_OUT)
-    memos = new_memos(LANES, cache_rows, 3, table_size)
+    memos = new_memos(LANES, cache_rows, N_MEMO_VALUES, table_size)
     no_log = np.empty((0, N_LOG))
     l0, g, dt = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT]
     n_steps_f = float(n_steps)
@@ -411,12 +386,12 @@ def lane_task(starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_
                     alpha[j] = alpha0[s]
                     k[j] = k0[s]
                     d_prev[j] = 0.0
+                    memory[j, :] = 0.0
                     st = first_status[s]
                     d = first_d[s]
                 r = pair[j]
-                code, a, kk, d = after_episode(episode[j], alpha[j], k[j], d_prev[j], st, d,
-                                               rule_at(angle_rules, r), rule_at(stiffness_rules, r), adapt_angle,
-                                               adapt_stiffness, interp, no_log)
+                code, a, kk, d = learning_step(learner, r, episode[j], alpha[j], k[j], d_prev[j], st, d, interp,
+                                               memory[j], no_log)
                 if code != CONTINUE:
                     status[r, s] = code
                     record_lifetime(out[r, s], episode[j], a, kk, d)
@@ -426,10 +401,10 @@ def lane_task(starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_
                 alpha[j] = a
                 k[j] = kk
                 d_prev[j] = d
-                st, d, steps = memo_recall(memos, j, a, kk)
+                st, d, steps = recall_episode(memos, j, a, kk)
                 if st >= 0:
-                    stats[2] += 1.0
-                    stats[3] += steps
+                    stats[ST_MEMO_EPISODES] += 1.0
+                    stats[ST_MEMO_STEPS] += steps
                     continue
                 start_episode(S, j, a, kk, p)
                 skipped[j] = skip_descent(S, j, descent, top, fell, n_steps)
@@ -441,9 +416,8 @@ def lane_task(starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_
         if queue == starts.shape[0] and running < DRAIN_LANES:
             for j in range(LANES):
                 if busy[j]:
-                    _drain(start[j], pair[j], episode[j], alpha[j], k[j], d_prev[j], alpha0, k0,
-                           first_status, first_d, angle_rules, stiffness_rules, adapt_angle,
-                           adapt_stiffness, interp, p, n_steps, memos, j, status, out, stats)
+                    _drain(start[j], pair[j], episode[j], alpha[j], k[j], d_prev[j], learner, alpha0, k0,
+                           first_status, first_d, interp, p, n_steps, memos, j, memory[j], status, out, stats)
             break
         advance(S, SYNC_STEPS, l0, g, dt, n_steps_f)
         fly_all(S, busy, g, dt, n_steps_f)
@@ -455,15 +429,15 @@ def lane_task(starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_
                 running -= 1
                 ready[j] = st
                 ready_d[j] = d
-                stats[0] += 1.0
-                stats[1] += rec[O_STEPS]
-                stats[4] += skipped[j]
-                memo_store(memos, j, alpha[j], k[j], st, d, rec[O_STEPS])
+                stats[ST_SIMULATED_EPISODES] += 1.0
+                stats[ST_SIMULATED_STEPS] += rec[O_STEPS]
+                stats[ST_DESCENT_STEPS] += skipped[j]
+                store_episode(memos, j, alpha[j], k[j], st, d, rec[O_STEPS])
 
 
 @_jit
-def _drain(s, r, e, alpha, k, d_prev, alpha0, k0, first_status, first_d, angle_rules, stiffness_rules,
-           adapt_angle, adapt_stiffness, interp, p, n_steps, memos, j, status, out, stats):
+def _drain(s, r, e, alpha, k, d_prev, learner, alpha0, k0, first_status, first_d, interp, p, n_steps, memos, j,
+           memory, status, out, stats):
     """Finish a lane's start on the scalar kernel: episode ``e`` at (α, k) of pair ``r``, then the rest.
 
     The same steps as :func:`~slipadapt.kernels.learning.lifetime` with the
@@ -471,21 +445,19 @@ def _drain(s, r, e, alpha, k, d_prev, alpha0, k0, first_status, first_d, angle_r
     """
     no_log = np.empty((0, N_LOG))
     rec = np.empty(N_OUT)
-    n_pairs = angle_rules.shape[0]
+    n_pairs = rule_pairs(learner)
     while True:
-        st, d, steps = memo_recall(memos, j, alpha, k)
+        st, d, steps = recall_episode(memos, j, alpha, k)
         if st >= 0:
-            stats[2] += 1.0
-            stats[3] += steps
+            stats[ST_MEMO_EPISODES] += 1.0
+            stats[ST_MEMO_STEPS] += steps
         else:
             st = euler_episode(alpha, k, p, n_steps, rec)
             d = episode_distance(st, rec, interp, p)
-            stats[0] += 1.0
-            stats[1] += rec[O_STEPS]
-            memo_store(memos, j, alpha, k, st, d, rec[O_STEPS])
-        code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, st, d, rule_at(angle_rules, r),
-                                               rule_at(stiffness_rules, r), adapt_angle, adapt_stiffness, interp,
-                                               no_log)
+            stats[ST_SIMULATED_EPISODES] += 1.0
+            stats[ST_SIMULATED_STEPS] += rec[O_STEPS]
+            store_episode(memos, j, alpha, k, st, d, rec[O_STEPS])
+        code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, st, d, interp, memory, no_log)
         while code != CONTINUE:
             status[r, s] = code
             record_lifetime(out[r, s], e, alpha, k, d_prev)
@@ -493,60 +465,49 @@ def _drain(s, r, e, alpha, k, d_prev, alpha0, k0, first_status, first_d, angle_r
             if r == n_pairs:
                 return
             e = 0
-            code, alpha, k, d_prev = after_episode(0, alpha0[s], k0[s], 0.0, first_status[s], first_d[s],
-                                                   rule_at(angle_rules, r), rule_at(stiffness_rules, r),
-                                                   adapt_angle, adapt_stiffness, interp, no_log)
+            memory[:] = 0.0
+            code, alpha, k, d_prev = learning_step(learner, r, 0, alpha0[s], k0[s], 0.0, first_status[s],
+                                                   first_d[s], interp, memory, no_log)
         e += 1
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
-def _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_rules,
-                 adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, table_size, descent, top, fell,
-                 status, out, stats):
+def _lanes_batch(tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, p, n_steps, cache_rows,
+                 table_size, descent, top, fell, status, out, stats):
     for t in nb.prange(tasks.shape[0]):
-        lane_task(tasks[t, :n_task_starts[t]], alpha0, k0, first_status, first_d, angle_rules,
-                  stiffness_rules, adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, table_size,
-                  descent, top, fell, status, out, stats[t])
+        lane_task(tasks[t, :n_task_starts[t]], learner, alpha0, k0, first_status, first_d, interp, p, n_steps,
+                  cache_rows, table_size, descent, top, fell, status, out, stats[t])
 
 
-STATS = ("simulated_episodes", "simulated_steps", "memo_episodes", "memo_steps", "descent_steps")
-"""What :func:`lanes_batch` returns: episodes simulated and their Euler steps, then those the memo
-served, then how many of the simulated steps the shared apex descent supplied (see :func:`skip_descent`)."""
+_lanes_batch_paper = nb.njit(cache=True, parallel=True, error_model="numpy")(_lanes_batch)
 
 
-def lanes_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules, adapt_angle,
-                adapt_stiffness, interp, p, n_steps, status, out, cache_rows=CACHE_ROWS):
-    """Drop-in for :func:`~slipadapt.kernels.learning.lifetime_batch` that simulates in lanes.
+def lanes_batch(learner, alpha0, k0, first_status, first_d, interp, p, n_steps, status, out,
+                cache_rows=CACHE_ROWS):
+    """Drop-in for :func:`~slipadapt.kernels.learning.lifetime_batch` with Euler that simulates in lanes.
 
-    The starts are dealt round-robin into :data:`TASKS` tasks, run in
-    parallel, one task per thread at a time. Results do not depend on the
-    number of threads or tasks, or on ``cache_rows`` (at least 1 row is used).
-    Returns the work done as a dict over :data:`STATS`: the stored first
-    episodes are not counted, and an episode a lane had begun when its task
-    drained to the scalar kernel counts once, with the scalar kernel's steps.
-    Unlike the scalar kernel, every start needs its stored first episode
-    (``first_status`` ≥ 0), as :class:`slipadapt.batch.FirstEpisodes` provides.
+    The starts are dealt round-robin into :data:`~slipadapt.kernels.learning.TASKS`
+    tasks, run in parallel, one task per thread at a time. Results do not
+    depend on the number of threads or tasks, or on ``cache_rows`` (at least 1
+    row is used). Returns the work done as a dict over :data:`STATS`: the
+    stored first episodes are not counted, and an episode a lane had begun
+    when its task drained to the scalar kernel counts once, with the scalar
+    kernel's steps. Unlike the scalar kernel, every start needs its stored
+    first episode (``first_status`` ≥ 0), as
+    :class:`slipadapt.simulation.engine.FirstEpisodes` provides.
     """
     n = alpha0.shape[0]
-    stats = np.zeros((max(min(TASKS, n), 1), len(STATS)))
-    if n == 0 or angle_rules.shape[0] == 0:
+    n_pairs = 1 if is_user_rule(learner) else learner[0].shape[0]
+    tasks, n_task_starts = deal(n)
+    stats = np.zeros((tasks.shape[0], len(STATS)))
+    if n == 0 or n_pairs == 0:
         return dict(zip(STATS, stats.sum(axis=0).tolist()))
     if (np.asarray(first_status) < 0).any():
         raise ValueError("lanes_batch needs every start's stored first episode (first_status >= 0)")
-    n_tasks = max(min(TASKS, n), 1)
-    width = -(-n // n_tasks)
-    tasks = np.full((n_tasks, width), -1, np.int64)
-    n_task_starts = np.zeros(n_tasks, np.int64)
-    for t in range(n_tasks):
-        mine = np.arange(t, n, n_tasks, dtype=np.int64)
-        tasks[t, :mine.size] = mine
-        n_task_starts[t] = mine.size
     descent, top, fell = descent_table(p, n_steps)
-    first_d = first_distances(first_status, first_rec, interp, p)
-    # a start's lifetimes in this batch simulate at most max_episodes - 1 episodes each
-    rows = max(min(int(cache_rows), angle_rules.shape[0] * max(int(interp[I_MAX_EPISODES]) - 1, 1)), 1)
+    rows = memo_rows(cache_rows, n_pairs, interp)
+    args = (tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, p, int(n_steps), rows,
+            capacity(rows), descent, top, fell, status, out, stats)
+    kernel = compiled_for(_lanes_batch, args, parallel=True) if is_user_rule(learner) else _lanes_batch_paper
     with nb.parallel_chunksize(1):
-        _lanes_batch(tasks, n_task_starts, alpha0, k0, first_status, first_d, angle_rules, stiffness_rules,
-                     adapt_angle, adapt_stiffness, interp, p, n_steps, rows, capacity(rows), descent, top, fell,
-                     status, out, stats)
+        kernel(*args)
     return dict(zip(STATS, stats.sum(axis=0).tolist()))

@@ -5,8 +5,8 @@ their results into preallocated float64 arrays; these constants name the
 slots, so that no kernel carries a literal index.
 """
 
-from ..interpretation import INTERPRETATION_FIELDS
-from ..params import PARAM_FIELDS
+from ..model.interpretation import INTERPRETATION_FIELDS
+from ..model.params import PARAM_FIELDS
 
 # Slots of the parameter array (SLIPParams.as_array order).
 P_MASS = PARAM_FIELDS.index("mass")

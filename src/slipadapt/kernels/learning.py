@@ -1,11 +1,25 @@
-"""Compiled lifetimes: episodes with the trial-and-error rules applied in between (§2.2).
+"""Compiled lifetimes: episodes with a learning step in between (§2.2).
 
-After episode i the learner compares its distance D_i with D_{i-1}:
-ΔD = D_i − D_{i−1}. An improvement (ΔD > 0) moves each adapted parameter in
-the direction of rule R1, a worsening the other way; the amount is fixed
-(R4 after an improvement, R5 after a worsening) or follows Eq. 1,
-μ / (2 + ΔD) with μ = R4. Every open choice is read from the interpretation
-array (see :class:`slipadapt.interpretation.Interpretation`).
+After episode i the learner sees its distance D_i and ΔD = D_i − D_{i−1}.
+The paper's rule sets (:func:`after_episode`) move each adapted parameter in
+the direction of rule R1 after an improvement (ΔD > 0), the other way after
+a worsening; the amount is fixed (R4 after an improvement, R5 after a
+worsening) or follows Eq. 1, μ / (2 + ΔD) with μ = R4. Every open choice is
+read from the interpretation array (see
+:class:`slipadapt.model.interpretation.Interpretation`). A rule users write
+(:func:`after_episode_user`, ``docs/rules.md``) is a compiled function of
+type :data:`RULE_TYPE`, called through a function pointer.
+
+A *learner* is either the paper's rule pairs, a tuple ``(angle_rules,
+stiffness_rules, adapt_angle, adapt_stiffness)`` with one rule pair per row,
+or a user's rule. :func:`learning_step` and :func:`rule_pairs` dispatch on
+its type at compile time, so each engine is compiled once per kind of
+learner and the paper's path carries no trace of user code.
+
+The lifetime ends exactly as §2.2 says, whichever the learner: success at
+the first stable episode (or, with ``success = final_stable``, a stable last
+episode), unsuitable when α leaves the learning range or k ≤ 0 or either
+is not finite, exhausted after the last episode.
 
 All kernels use numpy's error model so that Eq. 1 at ΔD = −2 gives an infinite
 change (which ends the lifetime as unsuitable) instead of raising.
@@ -18,9 +32,10 @@ import math
 import numba as nb
 import numpy as np
 from numba import types
-from numba.typed import Dict
+from numba.extending import overload
 
-from ..interpretation import (
+from ..model.integrators import EXACT_CODE
+from ..model.interpretation import (
     AmountPairing,
     AngleUnit,
     Distance,
@@ -31,8 +46,9 @@ from ..interpretation import (
     UnfixedScaling,
     ZeroDelta,
 )
-from ..status import EpisodeEnd, LifetimeEnd
+from ..model.status import EpisodeEnd, LifetimeEnd
 from .euler import euler_episode
+from .exact import exact_record
 from .layout import (
     E_ALPHA,
     E_DELTA,
@@ -63,6 +79,7 @@ from .layout import (
     O_FOOT_X,
     O_PATH,
     O_STANCE_PHASES,
+    O_STEPS,
     P_VX0,
     R_DECREASE_FIXED,
     R_DIRECTION,
@@ -70,10 +87,18 @@ from .layout import (
     R_R4,
     R_R5,
 )
+from .memo import N_MEMO_VALUES, capacity, clear, new_memos, recall_episode, store_episode
 
 RAD_TO_DEG = 180.0 / math.pi
 
-_KEY = types.UniTuple(types.float64, 2)
+RULE_SIGNATURE = types.UniTuple(types.float64, 2)(
+    types.float64, types.float64, types.float64, types.float64, types.boolean, types.int64, types.float64[::1])
+"""Numba signature of a user's rule: ``update(alpha, stiffness, distance, delta, stable, episode, memory)
+-> (alpha, stiffness)``, in degrees, N/m, m, m, bool, 0-based index and 8 float64 slots (``docs/rules.md``)."""
+RULE_TYPE = types.FunctionType(RULE_SIGNATURE)
+"""The first-class function type a user's rule takes inside the engines."""
+MEMORY_SLOTS = 8
+"""Slots of a user rule's memory, zeroed at the start of each lifetime."""
 
 _TIME = int(EpisodeEnd.TIME)
 _SUCCESS = int(LifetimeEnd.SUCCESS)
@@ -100,6 +125,40 @@ def episode_distance(status, rec, interp, p):
     if mode == Distance.ABS_BODY_X:
         return abs(x)
     return x
+
+
+@_jit
+def first_distances(first_status, first_rec, interp, p):
+    """D (m) of every start's stored first episode."""
+    d = np.empty(first_status.shape[0])
+    for s in range(d.shape[0]):
+        d[s] = episode_distance(first_status[s], first_rec[s], interp, p)
+    return d
+
+
+@_jit_inline
+def simulate(integrator, alpha, k, p, n_steps, rec):
+    """One episode at (α in degrees, k in N/m) with the integrator of code ``integrator``
+    (:data:`slipadapt.model.integrators.INTEGRATORS`); writes ``rec``, returns its status."""
+    if integrator == EXACT_CODE:
+        return exact_record(alpha, k, p, rec)
+    return euler_episode(alpha, k, p, n_steps, rec)
+
+
+@_jit_inline
+def memo_episode(integrator, alpha, k, interp, p, n_steps, rec, memos, j):
+    """(status, D) of the episode at (α, k), from memo ``j`` if it holds it, else simulated and stored.
+
+    An episode is a pure function of (α, k) for fixed ``p`` and integrator,
+    so a memo hit is bit for bit what a new run would give.
+    """
+    status, distance, _ = recall_episode(memos, j, alpha, k)
+    if status >= 0:
+        return status, distance
+    status = simulate(integrator, alpha, k, p, n_steps, rec)
+    distance = episode_distance(status, rec, interp, p)
+    store_episode(memos, j, alpha, k, status, distance, rec[O_STEPS])
+    return status, distance
 
 
 @_jit_inline
@@ -138,59 +197,51 @@ def rule_change(rule, sign, delta, interp, fixed_scale, unfixed_scale):
     return amount if increase else -amount
 
 
-@_jit_inline
-def memo_recall(cache, cache_rec, alpha, k, rec):
-    """Copy the memoised record of the episode at (α, k) into ``rec``; return its status, or −1 if none."""
-    key = (alpha, k)
-    if key in cache:
-        row = cache[key]
-        rec[:] = cache_rec[row, :N_OUT]
-        return int(cache_rec[row, N_OUT])
-    return -1
-
-
-@_jit_inline
-def memo_store(cache, cache_rec, alpha, k, rec, status):
-    """Memoise the episode at (α, k) with its record and status, if ``cache_rec`` has a row left."""
-    row = len(cache)
-    if row < cache_rec.shape[0]:
-        cache[(alpha, k)] = row
-        cache_rec[row, :N_OUT] = rec
-        cache_rec[row, N_OUT] = status
-
-
-@_jit_inline
-def cached_episode(alpha, k, p, n_steps, rec, cache, cache_rec):
-    """:func:`euler_episode` through a memo of earlier episodes at the same (α, k).
-
-    An episode is a pure function of (α, k) for fixed ``p``, so a hit returns
-    bit for bit what a new run would. ``cache`` maps (α, k) to a row of
-    ``cache_rec`` (N_OUT record, then the status); with 0 rows nothing is cached.
-    """
-    if cache_rec.shape[0] == 0:
-        return euler_episode(alpha, k, p, n_steps, rec)
-    status = memo_recall(cache, cache_rec, alpha, k, rec)
-    if status >= 0:
-        return status
-    status = euler_episode(alpha, k, p, n_steps, rec)
-    memo_store(cache, cache_rec, alpha, k, rec, status)
-    return status
-
-
-def new_cache(rows: int):
-    """An empty episode memo for :func:`lifetime` with room for ``rows`` episodes (0: no memo)."""
-    cache = Dict.empty(key_type=_KEY, value_type=types.int64)
-    return cache, np.empty((rows, N_OUT + 1))
-
-
 CONTINUE = -1
-"""Code of :func:`after_episode`: the lifetime goes on with the returned parameters."""
+"""Code of a learning step: the lifetime goes on with the returned parameters."""
+
+
+@_jit_inline
+def has_delta(e, interp):
+    """Whether episode ``e`` (0-based) has a ΔD: not the first one when ``first_delta`` is ``skip`` (choice 1)."""
+    return not (e == 0 and int(interp[I_FIRST_DELTA]) == FirstDelta.SKIP)
+
+
+@_jit_inline
+def close_episode(e, alpha, k, status, distance, delta, interp, log):
+    """Log episode ``e`` (if ``log`` has rows) and say whether the lifetime ends with it.
+
+    Returns :data:`CONTINUE`, or the :class:`LifetimeEnd` code of a lifetime
+    that ends: success at a stable episode when the first stable one ends it
+    (choice 6), else success or exhaustion after the last episode.
+    """
+    stable = status == _TIME
+    if log.shape[0] > 0:
+        log[e, E_ALPHA] = alpha
+        log[e, E_STIFFNESS] = k
+        log[e, E_DISTANCE] = distance
+        log[e, E_DELTA] = delta
+        log[e, E_STABLE] = 1.0 if stable else 0.0
+    if stable and int(interp[I_SUCCESS]) == SuccessCriterion.FIRST_STABLE:
+        return _SUCCESS
+    if e == int(interp[I_MAX_EPISODES]) - 1:
+        return _SUCCESS if stable else _EXHAUSTED
+    return CONTINUE
+
+
+@_jit_inline
+def checked(alpha, k, interp):
+    """:data:`CONTINUE` if the next episode may run at (α in degrees, k in N/m), else unsuitable (§2.2:
+    "outside of the range (< 20°, > 90° or a negative stiffness) the learning process is terminated")."""
+    if not (interp[I_ALPHA_MIN] <= alpha <= interp[I_ALPHA_MAX]) or not (k > 0.0 and k < np.inf):
+        return _UNSUITABLE
+    return CONTINUE
 
 
 @_jit_inline
 def after_episode(e, alpha, k, d_prev, status, distance, angle_rule, stiffness_rule, adapt_angle,
                   adapt_stiffness, interp, log):
-    """The learning step after episode ``e`` (0-based) of a lifetime (§2.2).
+    """The paper's learning step after episode ``e`` (0-based) of a lifetime (§2.2).
 
     ``alpha`` (°) and ``k`` (N/m) are the episode's parameters, ``d_prev`` the
     previous D (m), ``status`` the episode's :class:`EpisodeEnd` and
@@ -201,23 +252,11 @@ def after_episode(e, alpha, k, d_prev, status, distance, angle_rule, stiffness_r
     :class:`LifetimeEnd` code of the finished lifetime with the α, k and D
     that its record keeps (:func:`record_lifetime`).
     """
-    max_episodes = int(interp[I_MAX_EPISODES])
-    first_stable_ends = int(interp[I_SUCCESS]) == SuccessCriterion.FIRST_STABLE
-    stable = status == _TIME
-    has_delta = not (e == 0 and int(interp[I_FIRST_DELTA]) == FirstDelta.SKIP)
-    delta = distance - d_prev if has_delta else np.nan
-    if log.shape[0] > 0:
-        log[e, E_ALPHA] = alpha
-        log[e, E_STIFFNESS] = k
-        log[e, E_DISTANCE] = distance
-        log[e, E_DELTA] = delta
-        log[e, E_STABLE] = 1.0 if stable else 0.0
-    if stable and first_stable_ends:
-        return _SUCCESS, alpha, k, distance
-    if e == max_episodes - 1:
-        return (_SUCCESS if stable else _EXHAUSTED), alpha, k, distance
-    if not has_delta:
-        return CONTINUE, alpha, k, distance
+    with_delta = has_delta(e, interp)
+    delta = distance - d_prev if with_delta else np.nan
+    code = close_episode(e, alpha, k, status, distance, delta, interp, log)
+    if code != CONTINUE or not with_delta:
+        return code, alpha, k, distance
     sign = outcome_sign(delta, interp)
     if sign == 0:
         return CONTINUE, alpha, k, distance
@@ -229,19 +268,24 @@ def after_episode(e, alpha, k, d_prev, status, distance, angle_rule, stiffness_r
         fixed = interp[I_STIFFNESS_FACTOR]
         unfixed = fixed if int(interp[I_UNFIXED_SCALING]) == UnfixedScaling.ALL else 1.0
         k = k + rule_change(stiffness_rule, sign, delta, interp, fixed, unfixed)
-    if not (interp[I_ALPHA_MIN] <= alpha <= interp[I_ALPHA_MAX]) or not (k > 0.0 and k < np.inf):
-        return _UNSUITABLE, alpha, k, distance
-    return CONTINUE, alpha, k, distance
+    return checked(alpha, k, interp), alpha, k, distance
 
 
 @_jit_inline
-def record_lifetime(out, e, alpha, k, distance):
-    """Write a finished lifetime's record ``out`` (length N_LIFE): the episodes run (e + 1 after
-    episode ``e``), the final α (°) and k (N/m) as :func:`after_episode` returned them, and D (m)."""
-    out[L_EPISODES] = e + 1
-    out[L_ALPHA] = alpha
-    out[L_STIFFNESS] = k
-    out[L_DISTANCE] = distance
+def after_episode_user(e, alpha, k, d_prev, status, distance, update, memory, interp, log):
+    """The learning step of a user's rule ``update`` after episode ``e`` (``docs/rules.md``).
+
+    The same as :func:`after_episode` except that ``update(α, k, D, ΔD,
+    stable, e, memory)`` gives the next parameters; ΔD is NaN where the
+    interpretation has none. Non-finite or out-of-range results end the
+    lifetime as unsuitable.
+    """
+    delta = distance - d_prev if has_delta(e, interp) else np.nan
+    code = close_episode(e, alpha, k, status, distance, delta, interp, log)
+    if code != CONTINUE:
+        return code, alpha, k, distance
+    alpha, k = update(alpha, k, distance, delta, status == _TIME, e, memory)
+    return checked(alpha, k, interp), alpha, k, distance
 
 
 @_jit_inline
@@ -251,76 +295,188 @@ def rule_at(rules, r):
             rules[r, R_R5])
 
 
-@_jit
-def lifetime(alpha0, k0, angle_rule, stiffness_rule, adapt_angle, adapt_stiffness,
-             interp, p, n_steps, first_status, first_rec, out, log, cache, cache_rec):
-    """Run one lifetime from (α0 in degrees, k0 in N/m); return a :class:`LifetimeEnd` code.
+def learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, log):
+    """The learning step of rule pair ``r`` of ``learner`` after episode ``e``; returns (code, α, k, D).
 
-    ``angle_rule``/``stiffness_rule`` are rule arrays (used only where
-    ``adapt_angle``/``adapt_stiffness``). If ``first_status`` ≥ 0 the first
-    episode is not run but taken from (``first_status``, ``first_rec``), its
-    stored record, since every lifetime starts with its baseline episode.
-    ``out`` (length N_LIFE) receives the outcome; ``log`` (max_episodes ×
-    N_LOG, or 0 rows for none) receives one row per episode; ``cache`` and
-    ``cache_rec`` are an episode memo (see :func:`cached_episode`).
+    Compiled code only: dispatches on the learner's type to
+    :func:`after_episode` (the paper's rule pairs) or :func:`after_episode_user`
+    (a user's rule, which has one pair and uses ``memory``).
+    """
+    raise NotImplementedError("learning_step runs in compiled code only")
+
+
+@overload(learning_step, jit_options={"error_model": "numpy", "cache": True})
+def _learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, log):
+    if isinstance(learner, types.FunctionType):
+        def user(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, log):
+            return after_episode_user(e, alpha, k, d_prev, status, distance, learner, memory, interp, log)
+        return user
+
+    def paper(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, log):
+        angle_rules, stiffness_rules, adapt_angle, adapt_stiffness = learner
+        return after_episode(e, alpha, k, d_prev, status, distance, rule_at(angle_rules, r),
+                             rule_at(stiffness_rules, r), adapt_angle, adapt_stiffness, interp, log)
+    return paper
+
+
+def rule_pairs(learner):
+    """Number of rule pairs of ``learner`` (compiled code only): rows of the rule arrays, or 1 for a user's rule."""
+    raise NotImplementedError("rule_pairs runs in compiled code only")
+
+
+@overload(rule_pairs, jit_options={"cache": True})
+def _rule_pairs(learner):
+    if isinstance(learner, types.FunctionType):
+        return lambda learner: 1
+    return lambda learner: learner[0].shape[0]
+
+
+@_jit_inline
+def record_lifetime(out, e, alpha, k, distance):
+    """Write a finished lifetime's record ``out`` (length N_LIFE): the episodes run (e + 1 after
+    episode ``e``), the final α (°) and k (N/m) as the learning step returned them, and D (m)."""
+    out[L_EPISODES] = e + 1
+    out[L_ALPHA] = alpha
+    out[L_STIFFNESS] = k
+    out[L_DISTANCE] = distance
+
+
+@_jit
+def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_status, first_d, memory, memos, j,
+             out, log):
+    """Run the lifetime of rule pair ``r`` of ``learner`` from (α0 in degrees, k0 in N/m); return a
+    :class:`LifetimeEnd` code.
+
+    ``integrator`` is an integrator code. If ``first_status`` ≥ 0 the first
+    episode is not run but taken as (``first_status``, ``first_d``), since
+    every lifetime starts with its baseline episode. ``memory`` (the user
+    rule's slots) is zeroed first; ``memos`` (:func:`~slipadapt.kernels.memo.new_memos`)
+    and ``j`` are the episode memo to use. ``out`` (length N_LIFE) receives the
+    outcome; ``log`` (max_episodes × N_LOG, or 0 rows for none) one row per episode.
     """
     rec = np.empty(N_OUT)
     alpha = alpha0
     k = k0
     d_prev = 0.0
+    memory[:] = 0.0
     for e in range(int(interp[I_MAX_EPISODES])):
         if e == 0 and first_status >= 0:
             status = first_status
-            distance = episode_distance(status, first_rec, interp, p)
+            distance = first_d
         else:
-            status = cached_episode(alpha, k, p, n_steps, rec, cache, cache_rec)
-            distance = episode_distance(status, rec, interp, p)
-        code, alpha, k, d_prev = after_episode(e, alpha, k, d_prev, status, distance, angle_rule,
-                                               stiffness_rule, adapt_angle, adapt_stiffness, interp, log)
+            status, distance = memo_episode(integrator, alpha, k, interp, p, n_steps, rec, memos, j)
+        code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp,
+                                               memory, log)
         if code != CONTINUE:
             record_lifetime(out, e, alpha, k, d_prev)
             return code
     return _EXHAUSTED
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
-def _lifetime_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
-                    adapt_angle, adapt_stiffness, interp, p, n_steps, cache_rows, status, out):
-    n_pairs = angle_rules.shape[0]
+def _lifetime_batch(tasks, n_task_starts, learner, integrator, alpha0, k0, first_status, first_d, interp, p,
+                    n_steps, rows, table_size, status, out):
     no_log = np.empty((0, N_LOG))
-    # one task per start: all its pairs share one episode memo, because the
-    # same (α, k) recurs across rule sets from the same start
-    for s in nb.prange(alpha0.shape[0]):
-        cache = Dict.empty(key_type=_KEY, value_type=types.int64)
-        cache_rec = np.empty((cache_rows, N_OUT + 1))
-        for r in range(n_pairs):
-            status[r, s] = lifetime(alpha0[s], k0[s], angle_rules[r], stiffness_rules[r],
-                                    adapt_angle, adapt_stiffness, interp, p, n_steps,
-                                    first_status[s], first_rec[s], out[r, s], no_log,
-                                    cache, cache_rec)
+    n_pairs = rule_pairs(learner)
+    for t in nb.prange(tasks.shape[0]):
+        # one memo per task, cleared for each start: all the start's pairs share it, because the
+        # same (α, k) recurs across rule sets from the same start
+        memos = new_memos(1, rows, N_MEMO_VALUES, table_size)
+        memory = np.zeros(MEMORY_SLOTS)
+        for i in range(n_task_starts[t]):
+            s = tasks[t, i]
+            clear(memos, 0)
+            for r in range(n_pairs):
+                status[r, s] = lifetime(learner, r, integrator, alpha0[s], k0[s], interp, p, n_steps,
+                                        first_status[s], first_d[s], memory, memos, 0, out[r, s], no_log)
 
 
 CACHE_ROWS = 1 << 15
-"""Episodes memoised per start and batch (12 float64 each: 3 MiB)."""
+"""Most episodes memoised per start and batch."""
 
-START_CHUNK = 4
-"""Starts handed to a thread at a time by :func:`lifetime_batch`."""
+TASKS = 16
+"""Tasks a batch of starts is split into (starts interleaved), handed to threads one at a time."""
 
 
-def lifetime_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
-                   adapt_angle, adapt_stiffness, interp, p, n_steps, status, out,
-                   cache_rows=CACHE_ROWS):
-    """Run every (rule pair r, start s) lifetime in parallel.
-
-    ``angle_rules[r]`` and ``stiffness_rules[r]`` (each (n_pairs, N_RULE)) form
-    pair r; the starts are ``alpha0[s], k0[s]`` with their stored first
-    episodes. ``status`` (int64, (n_pairs, n_starts)) and ``out`` (float64,
-    (n_pairs, n_starts, N_LIFE)) receive the results. Each task writes only its
-    own cells and the memo cannot change a result, so results do not depend on
-    the number of threads, the chunking or ``cache_rows`` (0 turns the memo off).
+def deal(n_starts: int, n_tasks: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Deal starts 0 … n−1 round-robin into at most ``n_tasks`` (default :data:`TASKS`) tasks:
+    (tasks, starts per task). Row t of ``tasks`` lists its starts, padded with −1.
     """
-    # a start's lifetimes cost from one stored episode each to 100 simulated ones
-    with nb.parallel_chunksize(START_CHUNK):
-        _lifetime_batch(alpha0, k0, first_status, first_rec, angle_rules, stiffness_rules,
-                        adapt_angle, adapt_stiffness, interp, p, n_steps, int(cache_rows),
-                        status, out)
+    n_tasks = max(min(TASKS if n_tasks is None else n_tasks, n_starts), 1)
+    width = max(-(-n_starts // n_tasks), 1)
+    tasks = np.full((n_tasks, width), -1, np.int64)
+    n_task_starts = np.zeros(n_tasks, np.int64)
+    for t in range(n_tasks):
+        mine = np.arange(t, n_starts, n_tasks, dtype=np.int64)
+        tasks[t, :mine.size] = mine
+        n_task_starts[t] = mine.size
+    return tasks, n_task_starts
+
+
+def memo_rows(cache_rows: int, n_pairs: int, interp: np.ndarray) -> int:
+    """Rows of a start's memo: ``cache_rows``, but no more than its lifetimes can simulate (at least 1)."""
+    # a start's lifetimes in a batch simulate at most max_episodes - 1 episodes each
+    return max(min(int(cache_rows), n_pairs * max(int(interp[I_MAX_EPISODES]) - 1, 1)), 1)
+
+
+def compiled_for(pyfunc, args, **options):
+    """``pyfunc`` compiled for exactly the types of ``args``, a user's rule typed as :data:`RULE_TYPE`.
+
+    Numba types a compiled function passed as an argument by its identity,
+    which would compile the engine anew for every rule and never reuse the
+    disk cache; with an explicit signature the rule travels as a function
+    pointer, and one cached engine serves every rule.
+    """
+    sig = tuple(RULE_TYPE if isinstance(a, nb.core.dispatcher.Dispatcher) else nb.typeof(a) for a in args)
+    return _compiled(pyfunc, sig, tuple(sorted(options.items())))
+
+
+_COMPILED: dict = {}
+
+
+def _compiled(pyfunc, sig, options):
+    key = (pyfunc, sig, options)
+    if key not in _COMPILED:
+        _COMPILED[key] = nb.njit(sig, cache=True, error_model="numpy", **dict(options))(pyfunc)
+    return _COMPILED[key]
+
+
+_lifetime_batch_paper = nb.njit(cache=True, parallel=True, error_model="numpy")(_lifetime_batch)
+
+
+def is_user_rule(learner) -> bool:
+    """Whether ``learner`` is a user's compiled rule rather than the paper's rule pairs."""
+    return isinstance(learner, nb.core.dispatcher.Dispatcher)
+
+
+def lifetime_batch(learner, integrator, alpha0, k0, first_status, first_d, interp, p, n_steps, status, out,
+                   cache_rows=CACHE_ROWS):
+    """Run every (rule pair r, start s) lifetime of ``learner`` in parallel: the scalar reference engine.
+
+    The starts are ``alpha0[s], k0[s]`` with their stored first episodes
+    (``first_status``, ``first_d``: status and D); ``integrator`` is an
+    integrator code. ``status`` (int64, (n_pairs, n_starts)) and ``out``
+    (float64, (n_pairs, n_starts, N_LIFE)) receive the results. Each task
+    writes only its own cells and the memo cannot change a result, so results
+    do not depend on the number of threads, the tasks or ``cache_rows``.
+    """
+    n_pairs = 1 if is_user_rule(learner) else learner[0].shape[0]
+    tasks, n_task_starts = deal(alpha0.shape[0])
+    rows = memo_rows(cache_rows, n_pairs, interp)
+    args = (tasks, n_task_starts, learner, int(integrator), alpha0, k0, first_status, first_d, interp, p,
+            int(n_steps), rows, capacity(rows), status, out)
+    kernel = (compiled_for(_lifetime_batch, args, parallel=True) if is_user_rule(learner)
+              else _lifetime_batch_paper)
+    with nb.parallel_chunksize(1):
+        kernel(*args)
+
+
+def run_lifetime_kernel(learner, integrator, alpha0, k0, interp, p, n_steps, out, log):
+    """One lifetime of ``learner`` (its first rule pair) from (α0, k0), first episode included, with no memo.
+
+    Writes the record ``out`` and the per-episode ``log``; returns the :class:`LifetimeEnd` code.
+    """
+    memos = new_memos(1, 0, N_MEMO_VALUES, capacity(0))
+    args = (learner, 0, int(integrator), float(alpha0), float(k0), interp, p, int(n_steps), -1, 0.0,
+            np.zeros(MEMORY_SLOTS), memos, 0, out, log)
+    kernel = compiled_for(lifetime.py_func, args) if is_user_rule(learner) else lifetime
+    return kernel(*args)

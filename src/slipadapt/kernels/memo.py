@@ -1,12 +1,13 @@
-"""Episode memos in plain arrays: one open-addressing hash table per lane.
+"""Episode memos in plain arrays: one open-addressing hash table per lane or task.
 
 With the parameters fixed, an episode is a pure function of its attack angle
 and stiffness (§2.1), and the same (α, k) recurs across the rule sets of one
 start (§2.2), so a memo of earlier episodes gives bit for bit what a new run
-would. The lane engine keeps one memo per lane and clears it when the lane
-takes a new start. A numba typed dict per lane, kept in a typed list, cost
-about 45 ns of reference counting for each access from the list; these
-tables are slices of plain arrays and cost none.
+would. Both lifetime engines keep one memo per start in flight (per lane, or
+per task of the scalar engine) and clear it when they take a new start. A
+numba typed dict per lane, kept in a typed list, cost about 45 ns of
+reference counting for each access from the list; these tables are slices
+of plain arrays and cost none.
 
 Keys are compared with float ``==``, as a dict compares them; the hash is
 taken of the bits of α + 0 and k + 0, so that −0 and +0, which compare
@@ -99,3 +100,30 @@ def clear(memos, j):
     _, _, generation, count = memos
     generation[j] += 1.0
     count[j] = 0
+
+
+M_STATUS, M_DISTANCE, M_STEPS = range(3)
+"""Values of an episode memo: what the learning step needs of an episode (its :class:`EpisodeEnd`
+status and D, m) and its integration steps (for the work counts)."""
+N_MEMO_VALUES = 3
+
+
+@_jit_inline
+def recall_episode(memos, j, alpha, k):
+    """Memo ``j``'s episode at (α, k): (status, D, steps), or status −1 if it holds none."""
+    table, values, generation, _ = memos
+    row = recall(table, generation, j, alpha, k)
+    if row < 0:
+        return -1, np.nan, 0.0
+    return int(values[j, row, M_STATUS]), values[j, row, M_DISTANCE], values[j, row, M_STEPS]
+
+
+@_jit_inline
+def store_episode(memos, j, alpha, k, status, distance, steps):
+    """Memoise the episode at (α, k) in memo ``j``, if it has a row left."""
+    table, values, generation, count = memos
+    row = store(table, values, generation, count, j, alpha, k)
+    if row >= 0:
+        values[j, row, M_STATUS] = status
+        values[j, row, M_DISTANCE] = distance
+        values[j, row, M_STEPS] = steps

@@ -1,0 +1,259 @@
+"""The ``slipadapt`` commands. Each parses its options, calls one library function and prints.
+
+The functions they call are in :mod:`slipadapt.study.jobs` (and
+:func:`slipadapt.study.reproduce.reproduce`); output is human-readable by
+default and JSON with sorted keys with ``--json``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .options import (
+    emit,
+    grid_from,
+    grid_options,
+    integrator_option,
+    interpretation_from,
+    interpretation_options,
+    json_option,
+    learner_from,
+    model_options,
+    params_from,
+    rules_options,
+    study_from,
+    study_options,
+)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="slipadapt")
+def cli() -> None:
+    """slipadapt: a SLIP model that adapts attack angle and stiffness by trial and error."""
+
+
+@cli.command()
+@click.option("--alpha", type=float, required=True, help="Attack angle α, degrees from the ground.")
+@click.option("--stiffness", type=float, required=True, help="Leg stiffness k, N/m.")
+@integrator_option
+@click.option("--trajectory", type=click.Path(dir_okay=False, path_type=Path),
+              help="Write the time series (t, x, y, vx, vy, phase) to this .csv or .parquet file.")
+@model_options
+@json_option
+def episode(alpha, stiffness, integrator, trajectory, as_json, **kw):
+    """Run one episode (§2.1) and report how far and how long it went."""
+    from ..study import jobs
+
+    res = jobs.episode(alpha, stiffness, params_from(kw), integrator, trajectory)
+    text = (f"episode α = {res.alpha_deg:g}°, k = {res.stiffness:g} N/m ({res.integrator}): "
+            f"{'stable' if res.stable else 'fell'} after {res.duration:.3f} s, "
+            f"distance D = {res.distance:.4f} m, {res.stance_phases} stance phases, "
+            f"relative energy change {res.energy_change:.3e}")
+    emit(as_json, res.summary(), text)
+
+
+@cli.command()
+@integrator_option
+@grid_options
+@model_options
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+              help="Directory for baseline.parquet and baseline.png (Fig. 3).")
+@json_option
+def baseline(integrator, out, as_json, **kw):
+    """Map the non-learning SLIP over the grid of starts (§3.1, Fig. 3)."""
+    from ..study import jobs
+
+    bmap, seconds = jobs.baseline(grid_from(kw), params_from(kw), integrator, out)
+    text = (f"baseline ({bmap.integrator}): {bmap.stable_count} of {bmap.grid.size} starts stable "
+            f"= {bmap.success_rate:.2f}% (paper §3.1: 60 of 1600 = 3.75%) in {seconds:.3f} s"
+            + (f"\nwrote {out / 'baseline.parquet'} and {out / 'baseline.png'}" if out else ""))
+    emit(as_json, dict(bmap.summary(), seconds=seconds), text)
+
+
+@cli.command()
+@click.option("--alpha", type=float, required=True, help="Start attack angle α, degrees.")
+@click.option("--stiffness", type=float, required=True, help="Start stiffness k, N/m.")
+@rules_options
+@integrator_option
+@interpretation_options
+@model_options
+@json_option
+def lifetime(alpha, stiffness, integrator, as_json, **kw):
+    """Run one lifetime of up to 100 episodes, learning between them (§2.2)."""
+    from ..simulation.lifetime import run_lifetime
+
+    angle_rule, stiffness_rule, rule = learner_from(kw)
+    interp, params = interpretation_from(kw), params_from(kw)
+    res = run_lifetime(alpha, stiffness, angle_rule, stiffness_rule, interp, params, integrator, rule)
+    lines = [f"lifetime from α = {res.alpha0:g}°, k = {res.stiffness0:g} N/m ({res.integrator})"]
+    if rule is not None:
+        lines.append(f"  rule: {rule.name}")
+    else:
+        lines += [f"  angle rule: {res.angle_rule or 'none (fixed α)'}",
+                  f"  stiffness rule: {res.stiffness_rule or 'none (fixed k)'}"]
+    lines.append(f"  {'episode':>7} {'α (deg)':>10} {'k (N/m)':>11} {'D (m)':>10} {'ΔD (m)':>10}  stable")
+    summary = res.summary()
+    for e in summary["episode_log"]:
+        delta = "—" if e["delta_distance"] is None else f"{e['delta_distance']:.4f}"
+        lines.append(f"  {e['episode']:>7} {e['alpha_deg']:>10.4f} {e['stiffness']:>11.1f} "
+                     f"{e['distance']:>10.4f} {delta:>10}  {'yes' if e['stable'] else 'no'}")
+    lines.append(f"outcome: {res.end.label} after {res.episodes} episodes — {res.end.message}")
+    emit(as_json, summary, "\n".join(lines))
+
+
+@cli.command()
+@rules_options
+@integrator_option
+@study_options
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+              help="Directory for the map of successful starts (PNG).")
+@json_option
+def success(integrator, out, as_json, **kw):
+    """Success rate of one rule set, an angle/stiffness pair or a rule file over the grid (§2.2)."""
+    from ..study import jobs
+
+    angle_rule, stiffness_rule, rule = learner_from(kw)
+    grid, interp, params = study_from(kw)
+    smap, seconds = jobs.success(angle_rule, stiffness_rule, grid, interp, params, integrator, rule, out)
+    summary = smap.summary()
+    names = smap.rule or " + ".join(f"[{r}]" for r in (smap.angle_rule, smap.stiffness_rule) if r)
+    emit(as_json, dict(summary, seconds=seconds),
+         f"{names} ({smap.integrator}): {smap.successes} of {smap.grid.size} starts succeed = "
+         f"{smap.success_rate:.2f}% ({summary['unsuitable']} unsuitable, {summary['exhausted']} exhausted) "
+         f"in {seconds:.2f} s")
+
+
+@cli.command()
+@click.argument("parameter", type=click.Choice(["angle", "stiffness"]))
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Result directory (resumed if it holds an unfinished sweep with the same settings).")
+@integrator_option
+@study_options
+@json_option
+def sweep(parameter, out, integrator, as_json, **kw):
+    """All 800 rule sets of PARAMETER over the grid (§3.2–3.3, Figs. 4 and 6)."""
+    from ..study import jobs
+
+    grid, interp, params = study_from(kw)
+    result, base = jobs.sweep(parameter, out, grid, interp, params, integrator, progress=True)
+    summary = result.summary(base.success_rate)
+    lines = [f"{parameter} sweep ({result.integrator}): {len(result.rules)} rule sets × {grid.size} starts in "
+             f"{result.seconds:.1f} s (this run); {summary['beat_baseline']} of {len(result.rules)} beat the "
+             f"baseline {summary['baseline_rate']:.2f}%", "top rule sets:"]
+    lines += [f"  {n + 1:>2}. {t['rule']:<38} {t['success_rate']:6.2f}%" for n, t in enumerate(summary["top"][:5])]
+    lines.append(f"wrote {out}")
+    emit(as_json, summary, "\n".join(lines))
+
+
+@cli.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Result directory; the two sweeps go to OUT/sweep-angle and OUT/sweep-stiffness.")
+@integrator_option
+@study_options
+@json_option
+def combine(out, integrator, as_json, **kw):
+    """Best angle + best stiffness rule set (Fig. 7) and the 25 top-5 combinations (Table 3)."""
+    from ..study import jobs
+
+    grid, interp, params = study_from(kw)
+    summary = jobs.combine(out, grid, interp, params, integrator, progress=True).summary()
+    lines = []
+    for source, title in (("paper", "the paper's top-5 lists"), ("ours", "our top-5 lists")):
+        lines.append(f"Table 3 from {title} (best 5 of 25):")
+        lines += [f"  angle #{c['angle_rank']} + stiffness #{c['stiffness_rank']}: {c['success_rate']:6.2f}%"
+                  for c in summary["table3"][source][:5]]
+    f7 = summary["fig7"]["paper"]
+    lines.append(f"Fig. 7 pair [{f7['angle_rule']}] + [{f7['stiffness_rule']}]: {f7['success_rate']:.2f}% "
+                 "(paper: 75.56%)")
+    emit(as_json, summary, "\n".join(lines))
+
+
+@cli.command()
+@click.option("--full", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Also run both 800-rule sweeps for the best N readings and check the paper's claims.")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), help="Write calibrate.json here.")
+@integrator_option
+@model_options
+@json_option
+def calibrate(full, out, integrator, as_json, **kw):
+    """Score candidate readings of the paper's open choices against its published numbers."""
+    from ..model.grid import Grid
+    from ..study import jobs
+
+    params = params_from(kw)
+    scores = jobs.calibrate_readings(out, params, Grid(), integrator, full=full, progress=True)
+    lines = ["mean |gap| (points) over Tables 1–3 and Fig. 7, best first:"]
+    lines += [f"  {s.errors()['all']:6.2f}  T1 {s.errors()['table1']:5.2f}  T2 {s.errors()['table2']:5.2f}  "
+              f"T3 {s.errors()['table3']:5.2f}  {s.interpretation.label()}" for s in scores]
+    emit(as_json, {"scores": [s.summary() for s in scores]}, "\n".join(lines))
+
+
+@cli.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Directory for every result, the figures and report.md / report.html.")
+@click.option("--skip-calibrate", is_flag=True, help="Do not score the candidate readings (saves ~1 minute).")
+@click.option("--search", "with_search", is_flag=True,
+              help="Also run (or resume) the combined search over all 640,000 pairs (about an hour; "
+                   "see docs/benchmarks.md).")
+@integrator_option
+@study_options
+@json_option
+def reproduce(out, skip_calibrate, with_search, integrator, as_json, **kw):
+    """Reproduce the whole paper and write a report comparing every number (the main job)."""
+    from ..study.reproduce import reproduce as run
+
+    grid, interp, params = study_from(kw)
+    timings = run(out, interp, params, grid, calibrate=not skip_calibrate, search=with_search, progress=True,
+                  integrator=integrator)
+    emit(as_json, {"out": str(out), "seconds": timings, "report": str(out / "report.md")},
+         "\n".join([f"  {k:<16} {v:8.1f} s" for k, v in timings.items()]
+                   + [f"report: {out / 'report.md'} and {out / 'report.html'}"]))
+
+
+@cli.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="A directory written by `slipadapt reproduce`.")
+@json_option
+def report(out, as_json):
+    """Rewrite report.md / report.html from the results stored in a reproduce directory (no simulation)."""
+    from ..study import jobs
+
+    md, page = jobs.report(out)
+    emit(as_json, {"report": str(md), "html": str(page)}, f"report: {md} and {page}")
+
+
+@cli.group()
+def search() -> None:
+    """Searches beyond the paper."""
+
+
+@search.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Result directory (resumed if it holds an unfinished search with the same settings).")
+@click.option("--sample", type=int, default=None,
+              help="Search a uniform random sample of N pairs instead of all 640,000.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the sample.")
+@click.option("--chunk-pairs", type=click.IntRange(min=1), default=200, show_default=True,
+              help="Pairs per chunk (the unit of resuming and of a Dask task).")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Run the chunks on a local Dask cluster of N worker processes.")
+@click.option("--scheduler", default=None, help="Run the chunks on an existing Dask cluster at tcp://HOST:PORT.")
+@integrator_option
+@study_options
+@json_option
+def combined(out, sample, seed, chunk_pairs, workers, scheduler, integrator, as_json, **kw):
+    """Every angle rule set × every stiffness rule set (640,000 pairs, §3.4) over the grid."""
+    from ..study import jobs
+
+    grid, interp, params = study_from(kw)
+    result = jobs.search_combined(out, grid, interp, params, integrator, sample, seed, chunk_pairs, workers,
+                                  scheduler, progress=True)
+    summary = result.summary(None if sample is not None else 100)
+    lines = [f"combined search ({result.integrator}): {summary['completed']} of {summary['pairs']} pairs × "
+             f"{grid.size} starts; {result.seconds:.1f} s in this run", "best pairs:"]
+    lines += [f"  {n + 1:>2}. [{r['angle_rule']}] + [{r['stiffness_rule']}]  {r['success_rate']:6.2f}%"
+              for n, r in enumerate(summary["results"][:10])]
+    lines.append(f"wrote {out}")
+    emit(as_json, summary, "\n".join(lines))

@@ -1,0 +1,102 @@
+"""All 800 rule sets of one parameter over the 1600 starts (paper §3.2–3.3, Figs. 4 and 6).
+
+The run is split into chunks of rule sets, each stored atomically in a
+:class:`~slipadapt.results.chunkstore.ChunkStore` under ``OUT/chunks``, so a
+sweep killed at any moment resumes where it stopped; the finished tables go
+next to it (:mod:`slipadapt.results.sweep`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..model.grid import Grid
+from ..model.integrators import DEFAULT_INTEGRATOR
+from ..model.interpretation import Interpretation
+from ..model.params import SLIPParams
+from ..model.rules import RuleSet, all_rule_sets, rules_array
+from ..results.chunkstore import ChunkStore
+from ..results.provenance import provenance
+from ..results.sweep import FORMAT, PARAMETERS, SweepResult, save_sweep
+from ..simulation.engine import FirstEpisodes, RulePairs, check_reading, matching_first, run_lifetimes
+
+
+def _manifest(parameter, rules, interp, params, grid, chunk_rules, integrator) -> dict:
+    digest = hashlib.sha256("\n".join(map(str, rules)).encode()).hexdigest()
+    return {"kind": f"sweep-{parameter}", "format": FORMAT, "rules_sha256": digest,
+            "n_rules": len(rules), "chunk_rules": chunk_rules, "interpretation": interp.to_dict(),
+            "params": params.to_dict(), "grid": grid.to_dict(), "integrator": integrator}
+
+
+def run_sweep(parameter: str, out_dir: Path, interpretation: Interpretation | None = None,
+              params: SLIPParams | None = None, grid: Grid | None = None,
+              rules: list[RuleSet] | None = None, chunk_rules: int = 100,
+              progress: bool = False, integrator: str = DEFAULT_INTEGRATOR,
+              first: FirstEpisodes | None = None) -> SweepResult:
+    """Run every rule set of ``parameter`` ("angle" or "stiffness") from every grid start into ``out_dir``.
+
+    Resumable: finished chunks of ``chunk_rules`` rule sets found in
+    ``out_dir`` are reused, and the rest computed. Raises
+    :class:`~slipadapt.results.chunkstore.StoreMismatch` if ``out_dir`` holds
+    a run with other settings (integrator and time step included). ``first``,
+    the grid's first episodes (the baseline), is computed if not given; the
+    summary compares with its success rate.
+    """
+    from tqdm import tqdm
+
+    if parameter not in PARAMETERS:
+        raise InputError(f"parameter must be 'angle' or 'stiffness', got {str(parameter)[:80]!r}")
+    if isinstance(chunk_rules, bool) or not isinstance(chunk_rules, int) or chunk_rules < 1:
+        raise InputError("chunk_rules must be a positive integer")
+    interp = Interpretation() if interpretation is None else interpretation
+    params = SLIPParams() if params is None else params
+    grid = Grid() if grid is None else grid
+    rules = all_rule_sets() if rules is None else list(rules)
+    first = matching_first(first, grid, params, integrator)
+    integrator = first.integrator
+    check_reading(interp, integrator)
+    out_dir = Path(out_dir)
+    store = ChunkStore(out_dir / "chunks", _manifest(parameter, rules, interp, params, grid, chunk_rules,
+                                                     integrator))
+    n_chunks = -(-len(rules) // chunk_rules)
+    todo = [c for c in range(n_chunks) if not store.done(c)]
+    t0 = time.perf_counter()
+    for c in tqdm(todo, desc=f"sweep {parameter}", unit="chunk", disable=not progress,
+                  initial=n_chunks - len(todo), total=n_chunks):
+        lo, hi = c * chunk_rules, min((c + 1) * chunk_rules, len(rules))
+        outcomes = run_lifetimes(RulePairs.one_parameter(parameter, rules_array(rules[lo:hi])), first, interp)
+        n = (hi - lo) * grid.size
+        store.write(c, {
+            "rule_index": np.repeat(np.arange(lo, hi, dtype=np.int32), grid.size),
+            "start_index": np.tile(np.arange(grid.size, dtype=np.int32), hi - lo),
+            "end": outcomes.end.reshape(n).astype(np.int8),
+            "episodes": outcomes.episodes.reshape(n).astype(np.int16),
+            "alpha": outcomes.alpha.reshape(n),
+            "stiffness": outcomes.stiffness.reshape(n),
+        })
+    seconds = time.perf_counter() - t0
+    result = _assemble(parameter, rules, grid, interp, params, store, n_chunks, seconds, integrator)
+    save_sweep(result, out_dir, first.baseline().success_rate)
+    return result
+
+
+def _assemble(parameter, rules, grid, interp, params, store, n_chunks, seconds, integrator) -> SweepResult:
+    shape = (len(rules), grid.size)
+    end = np.empty(shape, np.int8)
+    episodes = np.empty(shape, np.int16)
+    alpha = np.empty(shape)
+    stiffness = np.empty(shape)
+    for c in range(n_chunks):
+        cols = store.read(c)
+        idx = (cols["rule_index"], cols["start_index"])
+        end[idx], episodes[idx] = cols["end"], cols["episodes"]
+        alpha[idx], stiffness[idx] = cols["alpha"], cols["stiffness"]
+    return SweepResult(parameter, rules, grid, end, episodes, alpha, stiffness, interp, params, seconds,
+                       metadata=provenance(params=params, grid=grid, interpretation=interp,
+                                           integrator=integrator, parameter=parameter),
+                       integrator=integrator)

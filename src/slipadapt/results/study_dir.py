@@ -1,0 +1,22 @@
+"""Where each part of the study lives inside a ``slipadapt reproduce`` output directory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+BASELINE_DIR = "baseline"
+SWEEP_DIRS = {"angle": "sweep-angle", "stiffness": "sweep-stiffness"}
+COMBINE_DIR = "combine"
+FIG5_DIR = "fig5"
+CALIBRATE_DIR = "calibrate"
+TIMINGS = "timings.json"
+FIGURES_DIR = "figures"
+SEARCH_DIR = "search-combined"
+
+REQUIRED_DIRS = (BASELINE_DIR, *SWEEP_DIRS.values(), COMBINE_DIR, FIG5_DIR)
+"""The parts a report needs; calibration, timings and the search are optional."""
+
+
+def missing_parts(out_dir: Path) -> list[str]:
+    """The required parts that ``out_dir`` lacks (empty for a finished study)."""
+    return [d for d in REQUIRED_DIRS if not (Path(out_dir) / d).is_dir()]

@@ -1,0 +1,245 @@
+"""Many lifetimes at once: every rule pair of a learner from every start, on a lifetime engine.
+
+Every lifetime starts with the episode at its start (α0, k0), which is the
+same for every rule set: those first episodes are run once per grid
+(:class:`FirstEpisodes`, which is also the §3.1 baseline) and reused.
+
+A *learner* is the paper's rule sets (:class:`RulePairs`, one pair per row)
+or a rule a user wrote (:class:`~slipadapt.simulation.userrule.UserRule`).
+
+The engines give bit-identical results (``tests/test_lanes.py``,
+``tests/test_user_rules.py``):
+
+* ``"lanes"`` (the default): SIMD lanes (:mod:`slipadapt.kernels.lanes`) for
+  Euler; where lanes do not apply (the ``exact`` integrator, the
+  ``path_length`` reading of D, which they do not track) it runs the scalar
+  engine.
+* ``"scalar"``: :func:`slipadapt.kernels.learning.lifetime_batch`, the readable
+  reference, for every integrator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from ..kernels.euler import euler_batch
+from ..kernels.exact import exact_batch
+from ..kernels.lanes import lanes_batch
+from ..kernels.layout import L_ALPHA, L_DISTANCE, L_EPISODES, L_STIFFNESS, N_LIFE, N_OUT, N_RULE, O_DISTANCE, O_STEPS
+from ..kernels.learning import CACHE_ROWS, first_distances, lifetime_batch
+from ..model.grid import Grid
+from ..model.integrators import DEFAULT_INTEGRATOR, EULER, INTEGRATORS, check_integrator
+from ..model.interpretation import Distance, Interpretation
+from ..model.params import SLIPParams
+from ..model.rules import RuleSet
+from ..model.status import EpisodeEnd, LifetimeEnd
+from ..results.baseline import BaselineMap
+from ..results.provenance import provenance
+
+ENGINES = ("lanes", "scalar")
+"""Lifetime engines of :func:`run_lifetimes`."""
+
+
+def check_reading(interpretation: Interpretation, integrator: str) -> None:
+    """Refuse readings of D an integrator cannot give: ``path_length`` needs Euler's steps."""
+    if interpretation.distance is Distance.PATH_LENGTH and integrator != EULER:
+        raise InputError("the path_length reading of D sums |Δx| over Euler steps; "
+                         f"the {integrator} integrator does not track it")
+
+
+@dataclass(frozen=True)
+class FirstEpisodes:
+    """The first (non-learning) episode from each start, shared by all rule sets.
+
+    ``alpha0`` (°) and ``stiffness0`` (N/m) are the starts, ``status`` their
+    :class:`EpisodeEnd` codes; ``grid`` is set when the starts are a grid's.
+    """
+
+    alpha0: np.ndarray
+    stiffness0: np.ndarray
+    status: np.ndarray
+    record: np.ndarray = field(repr=False)
+    params: SLIPParams
+    integrator: str
+    grid: Grid | None = None
+
+    @classmethod
+    def at(cls, alpha0: np.ndarray, stiffness0: np.ndarray, params: SLIPParams,
+           integrator: str = DEFAULT_INTEGRATOR, grid: Grid | None = None) -> "FirstEpisodes":
+        """Simulate one episode from each start (α0[i] in degrees, k0[i] in N/m), in parallel."""
+        integrator = check_integrator(integrator)
+        alpha0 = np.ascontiguousarray(alpha0, dtype=np.float64)
+        stiffness0 = np.ascontiguousarray(stiffness0, dtype=np.float64)
+        status = np.empty(alpha0.size, np.int64)
+        record = np.empty((alpha0.size, N_OUT))
+        if integrator == EULER:
+            euler_batch(alpha0, stiffness0, params.as_array(), params.n_steps, status, record)
+        else:
+            exact_batch(alpha0, stiffness0, params.as_array(), status, record)
+        return cls(alpha0, stiffness0, status, record, params, integrator, grid)
+
+    @classmethod
+    def run(cls, grid: Grid, params: SLIPParams, integrator: str = DEFAULT_INTEGRATOR) -> "FirstEpisodes":
+        """Simulate the grid's starts once (the §3.1 baseline episodes)."""
+        alpha0, k0 = grid.pairs()
+        return cls.at(alpha0, k0, params, integrator, grid)
+
+    @property
+    def stable(self) -> np.ndarray:
+        """Whether each first episode reached the time limit."""
+        return self.status == int(EpisodeEnd.TIME)
+
+    def distances(self, interpretation: Interpretation) -> np.ndarray:
+        """D (m) of each first episode as the learner measures it (the interpretation's choice 7)."""
+        check_reading(interpretation, self.integrator)
+        return first_distances(self.status, self.record, interpretation.as_array(), self.params.as_array())
+
+    def baseline(self) -> BaselineMap:
+        """These episodes as the baseline map of §3.1 (Fig. 3); needs the starts of a grid."""
+        if self.grid is None:
+            raise ValueError("the first episodes were not run on a grid")
+        shape = self.grid.shape
+        return BaselineMap(
+            grid=self.grid, stable=self.stable.reshape(shape),
+            distance=self.record[:, O_DISTANCE].reshape(shape),
+            steps=self.record[:, O_STEPS].astype(np.int64).reshape(shape),
+            integrator=self.integrator, params=self.params,
+            metadata=provenance(params=self.params, grid=self.grid, integrator=self.integrator),
+        )
+
+
+def matching_first(first: FirstEpisodes | None, grid: Grid, params: SLIPParams | None,
+                   integrator: str) -> FirstEpisodes:
+    """``first`` if it holds the episodes of ``grid`` under ``params`` (if given) and ``integrator``, else run them.
+
+    Experiments take the grid's first episodes from their caller, so that a
+    command runs them once; a ``first`` made on another grid or with other
+    constants is a programming error and raises ``ValueError``.
+    """
+    if first is None:
+        return FirstEpisodes.run(grid, SLIPParams() if params is None else params, integrator)
+    if first.grid != grid or (params is not None and first.params != params) or first.integrator != integrator:
+        raise ValueError("first episodes of another grid, other model constants or another integrator")
+    return first
+
+
+@dataclass(frozen=True)
+class RulePairs:
+    """The paper's rule sets as a learner: row r of ``angle_rules`` with row r of ``stiffness_rules``.
+
+    The arrays are :func:`~slipadapt.model.rules.rules_array` forms; a
+    parameter that is not adapted takes zero rows, which are never read.
+    """
+
+    angle_rules: np.ndarray
+    stiffness_rules: np.ndarray
+    adapt_angle: bool
+    adapt_stiffness: bool
+
+    def __post_init__(self) -> None:
+        a = np.ascontiguousarray(self.angle_rules, dtype=np.float64).reshape(-1, N_RULE)
+        s = np.ascontiguousarray(self.stiffness_rules, dtype=np.float64).reshape(-1, N_RULE)
+        if a.shape != s.shape:
+            raise ValueError("angle and stiffness rule arrays must pair up one to one")
+        object.__setattr__(self, "angle_rules", a)
+        object.__setattr__(self, "stiffness_rules", s)
+        object.__setattr__(self, "adapt_angle", bool(self.adapt_angle))
+        object.__setattr__(self, "adapt_stiffness", bool(self.adapt_stiffness))
+
+    @classmethod
+    def of(cls, angle_rule: RuleSet | None, stiffness_rule: RuleSet | None) -> "RulePairs":
+        """One pair; a missing rule set means that parameter is not adapted."""
+        zero = np.zeros(N_RULE)
+        return cls(angle_rule.as_array() if angle_rule else zero,
+                   stiffness_rule.as_array() if stiffness_rule else zero,
+                   angle_rule is not None, stiffness_rule is not None)
+
+    @classmethod
+    def one_parameter(cls, parameter: str, rules: np.ndarray) -> "RulePairs":
+        """Rule sets that adapt only ``parameter`` ("angle" or "stiffness"), one per row of ``rules``."""
+        zero = np.zeros_like(rules)
+        angle = parameter == "angle"
+        return cls(rules if angle else zero, zero if angle else rules, angle, not angle)
+
+    @property
+    def n_pairs(self) -> int:
+        """Number of rule pairs."""
+        return self.angle_rules.shape[0]
+
+    def kernel_form(self) -> tuple:
+        """The tuple the kernels take (:mod:`slipadapt.kernels.learning`)."""
+        return (self.angle_rules, self.stiffness_rules, self.adapt_angle, self.adapt_stiffness)
+
+
+@dataclass(frozen=True)
+class LifetimeOutcomes:
+    """Every lifetime of a batch, decoded: arrays shaped (n_pairs, n_starts).
+
+    ``end`` holds :class:`LifetimeEnd` codes, ``episodes`` the episodes run,
+    ``alpha`` (°) and ``stiffness`` (N/m) the parameters at the end (the
+    out-of-range values if unsuitable), ``distance`` the last D (m).
+    ``stats`` is the work the lane engine counted (empty for the scalar one).
+    """
+
+    end: np.ndarray
+    episodes: np.ndarray
+    alpha: np.ndarray
+    stiffness: np.ndarray
+    distance: np.ndarray
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def successes(self) -> np.ndarray:
+        """Successful starts per rule pair."""
+        return (self.end == int(LifetimeEnd.SUCCESS)).sum(axis=1)
+
+
+def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation, engine: str = "lanes",
+                  cache_rows: int = CACHE_ROWS) -> LifetimeOutcomes:
+    """Run the lifetimes of every rule pair of ``learner`` from every start of ``first`` (§2.2).
+
+    ``learner`` is a :class:`RulePairs` or a :class:`~slipadapt.simulation.userrule.UserRule`.
+    The integrator and the model constants are those of ``first``. ``engine``
+    is one of :data:`ENGINES`; all give the same results. ``cache_rows``
+    bounds each start's episode memo, which cannot change a result.
+    """
+    from .userrule import UserRule, run_guarded
+
+    if engine not in ENGINES:
+        raise InputError(f"engine must be one of {', '.join(ENGINES)}, got {str(engine)[:80]!r}")
+    check_reading(interpretation, first.integrator)
+    if isinstance(learner, UserRule):
+        kernel_learner, n_pairs = learner.dispatcher, 1
+    elif isinstance(learner, RulePairs):
+        kernel_learner, n_pairs = learner.kernel_form(), learner.n_pairs
+    else:
+        raise TypeError(f"a learner is RulePairs or UserRule, not {type(learner).__name__}")
+    n_starts = first.alpha0.size
+    status = np.empty((n_pairs, n_starts), np.int64)
+    out = np.empty((n_pairs, n_starts, N_LIFE))
+    interp, p = interpretation.as_array(), first.params.as_array()
+    first_d = first_distances(first.status, first.record, interp, p)
+    lanes = (engine == "lanes" and first.integrator == EULER
+             and interpretation.distance is not Distance.PATH_LENGTH)
+    stats = {}
+
+    def run():
+        nonlocal stats
+        if lanes:
+            stats = lanes_batch(kernel_learner, first.alpha0, first.stiffness0, first.status, first_d, interp, p,
+                                first.params.n_steps, status, out, cache_rows=cache_rows)
+        else:
+            lifetime_batch(kernel_learner, INTEGRATORS[first.integrator].code, first.alpha0, first.stiffness0,
+                           first.status, first_d, interp, p, first.params.n_steps, status, out,
+                           cache_rows=cache_rows)
+
+    if isinstance(learner, UserRule):
+        run_guarded(learner, run)
+    else:
+        run()
+    return LifetimeOutcomes(end=status, episodes=out[:, :, L_EPISODES].astype(np.int64),
+                            alpha=out[:, :, L_ALPHA], stiffness=out[:, :, L_STIFFNESS],
+                            distance=out[:, :, L_DISTANCE], stats=stats)

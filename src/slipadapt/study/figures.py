@@ -1,0 +1,194 @@
+"""Figures in the style of the paper. Every function only reads results; none simulates.
+
+Each ``plot_*`` takes a result object and an optional Matplotlib ``ax`` and
+returns the ``ax`` it drew on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model.rules import all_rule_sets
+
+PINK = "#ff4fa3"
+"""Colour of the paper's "no stable solution from this start" dots."""
+
+
+def _axes(ax):
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(7.0, 5.5), layout="constrained")
+    return ax
+
+
+def plot_success_map(alpha_deg: np.ndarray, stiffness: np.ndarray, success: np.ndarray,
+                     background: np.ndarray, ax=None, title: str | None = None,
+                     background_label: str = "distance D (m)"):
+    """Map of starts in the style of Figs. 3, 4B, 6B and 7.
+
+    Pink dots mark starts (α, k) from which no stable solution was found;
+    the background is coloured by ``background`` (rows α, columns k), lighter
+    meaning further travelled. α in degrees on x, k in N/m on y.
+    """
+    ax = _axes(ax)
+    mesh = ax.pcolormesh(alpha_deg, stiffness, np.asarray(background, float).T,
+                         cmap="viridis", shading="nearest")
+    ax.figure.colorbar(mesh, ax=ax, label=background_label)
+    a, k = np.meshgrid(alpha_deg, stiffness, indexing="ij")
+    fail = ~np.asarray(success, bool)
+    ax.scatter(a[fail], k[fail], s=9, color=PINK, linewidths=0, label="no stable solution")
+    ax.set_xlabel("attack angle α (deg)")
+    ax.set_ylabel("stiffness k (N/m)")
+    ax.set_xlim(alpha_deg[0] - 1, alpha_deg[-1] + 1)
+    ax.set_ylim(stiffness[0] - 800, stiffness[-1] + 800)
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="upper left", fontsize="small", framealpha=0.8)
+    return ax
+
+
+def plot_baseline(bmap, ax=None):
+    """Fig. 3: the non-learning SLIP's stable starts over the grid, background = distance."""
+    return plot_success_map(
+        bmap.grid.alpha_deg, bmap.grid.stiffness, bmap.stable, bmap.distance, ax=ax,
+        title=(f"Baseline, no learning ({bmap.integrator}): {bmap.stable_count}/"
+               f"{bmap.grid.size} stable = {bmap.success_rate:.2f}%"),
+    )
+
+
+def save_figure(ax, path) -> None:
+    """Write the figure of ``ax`` to ``path`` atomically and close it."""
+    import matplotlib.pyplot as plt
+
+    from ..results.store import atomic_write
+
+    fig = ax.figure
+    fmt = str(path).rsplit(".", 1)[-1]
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=130, format=fmt))
+    plt.close(fig)
+
+
+COLUMN_LABELS = ("I,F,F", "I,F,U", "I,U,F", "I,U,U", "D,F,F", "D,F,U", "D,U,F", "D,U,U")
+"""Short labels of the 8 columns of Figs. 4A/6A (R1 Increase/Decrease, R2, R3 Fixed/Unfixed)."""
+
+
+def plot_rule_sweep(sweep, baseline_rate: float, ax=None, n_top: int = 5, paper_top=None):
+    """Figs. 4A / 6A: success rate of all rule sets, grouped in 8 columns of 100 by R1–R3.
+
+    Within a column the rule sets run by R4, then R5. The red line is the
+    non-learning baseline; the best ``n_top`` are circled in red. If
+    ``paper_top`` (rule sets) is given, those are marked with black crosses.
+    """
+    ax = _axes(ax)
+    rates = sweep.success_rates
+    order = sorted(range(len(sweep.rules)), key=lambda i: (sweep.rules[i].column, i))
+    pos = np.empty(len(order))
+    pos[order] = np.arange(len(order))
+    cols = np.array([r.column for r in sweep.rules])
+    ax.scatter(pos, rates, c=cols, cmap="tab10", vmin=0, vmax=9, s=6)
+    for c in range(1, 8):
+        ax.axvline(c * len(order) / 8 - 0.5, color="0.8", lw=0.8)
+    ax.axhline(baseline_rate, color="red", lw=1.5, label=f"baseline {baseline_rate:.2f}%")
+    top = sweep.ranking()[:n_top]
+    ax.scatter(pos[top], rates[top], s=120, facecolors="none", edgecolors="red", lw=1.5,
+               label=f"top {n_top}")
+    if paper_top:
+        index = {r: i for i, r in enumerate(sweep.rules)}
+        mine = [index[r] for r in paper_top if r in index]
+        ax.scatter(pos[mine], rates[mine], marker="x", color="black", s=40, label="paper's top 5")
+    ax.set_xticks([(c + 0.5) * len(order) / 8 for c in range(8)], COLUMN_LABELS)
+    ax.set_xlabel("rule sets, by first three rules (R1, R2, R3); within a column by R4 then R5")
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(0, 100)
+    ax.set_title(f"{sweep.parameter} rule sets: {len(sweep.rules)} × {sweep.grid.size} starts")
+    ax.legend(loc="upper right", fontsize="small")
+    return ax
+
+
+def plot_learning_map(smap, background: np.ndarray, ax=None, title: str | None = None):
+    """Figs. 4B / 6B / 7: starts from which a rule set, a pair or a user's rule found no stable solution, in pink."""
+    if title is None:
+        names = smap.rule or "[" + " + ".join(str(r) for r in (smap.angle_rule, smap.stiffness_rule) if r) + "]"
+        title = f"{names}: success rate {smap.success_rate:.2f}%"
+    return plot_success_map(smap.grid.alpha_deg, smap.grid.stiffness, smap.success, background,
+                            ax=ax, title=title, background_label="baseline distance D (m)")
+
+
+def plot_lifetime_on_landscape(alpha_grid: np.ndarray, distance: np.ndarray, stable: np.ndarray,
+                               lifetime, axes=None):
+    """Fig. 5: a lifetime's attack angles drawn on the distance landscape D(α) at fixed k.
+
+    Top: D(α) of single episodes with the visited angles in order (green
+    diamond: start, red star: end). Bottom: α against episode, with the
+    stable angles of the landscape as green lines.
+    """
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        _, axes = plt.subplots(2, 1, figsize=(6.5, 6.5), layout="constrained")
+    top, bottom = axes
+    top.plot(alpha_grid, distance, color="0.4", lw=1)
+    a, d = lifetime.column("alpha_deg"), lifetime.column("distance")
+    top.plot(a, d, "-o", color="tab:blue", ms=3, lw=0.8)
+    top.plot(a[:1], d[:1], "D", color="green", ms=9, label="start")
+    top.plot(a[-1:], d[-1:], "*", color="red", ms=13, label="end")
+    top.set_xlabel("attack angle α (deg)")
+    top.set_ylabel("distance D (m)")
+    top.legend(fontsize="small")
+    top.set_title(f"start α = {lifetime.alpha0:.1f}°, k = {lifetime.stiffness0:.0f} N/m: "
+                  f"{lifetime.end.label} after {lifetime.episodes} episodes")
+    for s in alpha_grid[stable]:
+        bottom.axhline(s, color="green", lw=0.5, alpha=0.5)
+    bottom.plot(np.arange(1, len(a) + 1), a, "-o", ms=3)
+    bottom.set_xlabel("episode")
+    bottom.set_ylabel("α (deg)")
+    return axes
+
+
+def plot_combination(comb, combination, background: np.ndarray, ax=None):
+    """Fig. 7: starts from which an (angle, stiffness) rule-set pair found no stable solution."""
+    return plot_success_map(
+        comb.grid.alpha_deg, comb.grid.stiffness, comb.success_map(combination), background, ax=ax,
+        title=f"[{combination.angle_rule}] + [{combination.stiffness_rule}]: {combination.success_rate:.2f}%",
+        background_label="baseline distance D (m)")
+
+
+def _column_ticks(axis, n: int = 800) -> None:
+    rules = all_rule_sets()
+    cols = np.array([r.column for r in rules[:n]])
+    starts = [int(np.argmax(cols == c)) for c in range(8)]
+    centres = [(a + b) / 2 for a, b in zip(starts, starts[1:] + [n])]
+    axis.set_ticks(centres, COLUMN_LABELS)
+
+
+def plot_search_table(search, ax=None):
+    """The combined search as an image: success rate of every (angle, stiffness) rule-set pair.
+
+    Rows are angle rule sets, columns stiffness rule sets, both in the order
+    of :func:`~slipadapt.rules.all_rule_sets` (8 blocks of 100 by R1–R3);
+    pairs not searched are blank.
+    """
+    ax = _axes(ax)
+    image = ax.imshow(search.as_table(), cmap="viridis", vmin=0, vmax=100, origin="lower",
+                      interpolation="nearest", aspect="equal")
+    ax.figure.colorbar(image, ax=ax, label="success rate (%)")
+    _column_ticks(ax.xaxis)
+    _column_ticks(ax.yaxis)
+    ax.set_xlabel("stiffness rule set (R1, R2, R3; then R4, R5)")
+    ax.set_ylabel("angle rule set (R1, R2, R3; then R4, R5)")
+    ax.set_title(f"combined search: {search.pair.size:,} pairs × {search.grid.size} starts")
+    return ax
+
+
+def plot_search_histogram(search, marks: dict[str, float], ax=None):
+    """Distribution of the pairs' success rates, with reference rates (label → %) as vertical lines."""
+    ax = _axes(ax)
+    ax.hist(search.success_rates, bins=np.arange(0, 101, 1.0), color="tab:blue")
+    ax.set_yscale("log")
+    for (label, rate), colour in zip(marks.items(), ("red", "black", "tab:orange", "tab:green", "tab:purple")):
+        ax.axvline(rate, color=colour, lw=1.2, label=f"{label}: {rate:.2f}%")
+    ax.set_xlabel("success rate (%)")
+    ax.set_ylabel("rule-set pairs")
+    ax.legend(fontsize="small", loc="upper left")
+    return ax

@@ -1,0 +1,349 @@
+"""The reproduction report: every table and figure of the paper beside ours.
+
+It reads stored results only (:mod:`slipadapt.results`) and never imports a
+kernel or reruns a simulation.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..model import paper
+from ..model.interpretation import PAPER_LITERAL
+from ..results.baseline import load_baseline
+from ..results.calibration import load_calibration
+from ..results.combine import load_combinations
+from ..results.fig5 import load_fig5
+from ..results.search import N_PAIRS, load_search, search_state
+from ..results.store import atomic_write
+from ..results.study_dir import (
+    BASELINE_DIR,
+    CALIBRATE_DIR,
+    COMBINE_DIR,
+    FIG5_DIR,
+    FIGURES_DIR,
+    SEARCH_DIR,
+    SWEEP_DIRS,
+    TIMINGS,
+)
+from ..results.sweep import load_sweep
+from .document import Heading, Image, Paragraph, Table, to_html, to_markdown
+
+
+def _pct(v: float | None) -> str:
+    return "—" if v is None else f"{v:.2f}%"
+
+
+def _gap(ours: float, theirs: float) -> str:
+    return f"{ours - theirs:+.2f}"
+
+
+def _integrator(base) -> str:
+    """The integrator in words, as the report's header gives it."""
+    if base.integrator == "euler":
+        return f"Euler, Δt = {base.params.dt} s"
+    return f"{base.integrator} (continuous time; the paper used Euler at Δt = 1 ms)"
+
+
+def _figures(out: Path, base, sweeps, comb, f5) -> dict[str, str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .figures import (
+        plot_baseline,
+        plot_combination,
+        plot_learning_map,
+        plot_lifetime_on_landscape,
+        plot_rule_sweep,
+        save_figure,
+    )
+
+    figdir = out / FIGURES_DIR
+    paths = {}
+
+    def save(name, ax):
+        save_figure(ax, figdir / f"{name}.png")
+        paths[name] = f"{FIGURES_DIR}/{name}.png"
+
+    save("fig3_baseline", plot_baseline(base))
+    for p, fig in (("angle", "fig4"), ("stiffness", "fig6")):
+        sw = sweeps[p]
+        published = paper.TABLE1 if p == "angle" else paper.TABLE2
+        save(f"{fig}a_{p}_sweep", plot_rule_sweep(sw, base.success_rate, paper_top=[r for r, _ in published]))
+        for tag, index in (("b", int(sw.ranking()[0])), ("b_paper_rule", sw.rules.index(published[0][0]))):
+            save(f"{fig}{tag}_{p}_map", plot_learning_map(sw.success_map(index), base.distance))
+    for source in ("ours", "paper"):
+        save(f"fig7_combined_{source}", plot_combination(comb, comb.best_pair(source), base.distance))
+    for tag, life in (("a", f5.successful), ("b", f5.unsuccessful)):
+        if life is None:
+            continue
+        fig, axes = plt.subplots(2, 1, figsize=(6.5, 6.5), layout="constrained")
+        plot_lifetime_on_landscape(f5.landscape.alpha_deg, f5.landscape.distance, f5.landscape.stable,
+                                   life, axes=axes)
+        save(f"fig5{tag}_lifetime", axes[0])
+    return paths
+
+
+def build_report(out_dir: Path) -> list:
+    """The report's blocks, from the results stored under ``out_dir``."""
+    out = Path(out_dir)
+    base = load_baseline(out / BASELINE_DIR)
+    sweeps = {p: load_sweep(out / d) for p, d in SWEEP_DIRS.items()}
+    comb = load_combinations(out / COMBINE_DIR)
+    f5 = load_fig5(out / FIG5_DIR)
+    timings = json.loads((out / TIMINGS).read_text()) if (out / TIMINGS).exists() else {}
+    calibration = load_calibration(out / CALIBRATE_DIR)
+    figs = _figures(out, base, sweeps, comb, f5)
+    interp = sweeps["angle"].interpretation
+    meta = base.metadata
+    b = [Heading("Reproduction report: adapting stiffness and attack angle through trial and error", 1),
+         Paragraph(f"slipadapt {meta.get('slipadapt_version')}, made {meta.get('created_utc')} on "
+                   f"{meta.get('machine')} (Python {meta.get('python')}). Integrator: {_integrator(base)}. "
+                   "Every number below was computed by this run; the paper's numbers "
+                   "are quoted from its text and tables.")]
+
+    b += [Heading("Interpretation used"),
+          Paragraph("The paper leaves these choices open (docs/interpretation.md quotes the text for each). "
+                    "The straightforward reading is shown beside the one used."),
+          Table(("choice", "used", "straightforward reading"),
+                tuple((k, str(v), str(PAPER_LITERAL.to_dict()[k])) for k, v in interp.to_dict().items()))]
+
+    # -- headline table -----------------------------------------------------
+    rows = [("baseline (§3.1, Fig. 3)", _pct(paper.BASELINE_RATE), _pct(base.success_rate),
+             _gap(base.success_rate, paper.BASELINE_RATE))]
+    for p, table, name in (("angle", paper.TABLE1, "Table 1"), ("stiffness", paper.TABLE2, "Table 2")):
+        sw = sweeps[p]
+        rates = sw.success_rates
+        rank = sw.positions()
+        for i, (rule, v) in enumerate(table):
+            j = sw.rules.index(rule)
+            rows.append((f"{name} #{i + 1}: {rule}", _pct(v), f"{_pct(rates[j])} (our rank {rank[j]})",
+                         _gap(rates[j], v)))
+    fig7 = comb.best_pair("paper")
+    rows.append(("Fig. 7: Table 1 #1 + Table 2 #1", _pct(paper.FIG7_RATE), _pct(fig7.success_rate),
+                 _gap(fig7.success_rate, paper.FIG7_RATE)))
+    by_rank = {(c.angle_rank, c.stiffness_rank): c for c in comb.table("paper")}
+    for a, s, v in paper.TABLE3:
+        c = by_rank[(a, s)]
+        rows.append((f"Table 3: angle #{a} + stiffness #{s}", _pct(v), _pct(c.success_rate),
+                     _gap(c.success_rate, v)))
+    gaps = [abs(float(r[3])) for r in rows[1:]]
+    b += [Heading("Every published number beside ours"),
+          Paragraph(f"Mean absolute gap over the {len(gaps)} published learning rates (Fig. 7's pair is also "
+                    f"Table 3's last row): {np.mean(gaps):.2f} percentage points (largest {max(gaps):.2f}). "
+                    f"The baseline is "
+                    f"{'reproduced exactly' if base.stable_count == paper.BASELINE_STABLE else 'not reproduced'}."),
+          Table(("quantity", "paper", "ours", "gap (points)"), tuple(rows))]
+
+    claims = []
+    for p in ("angle", "stiffness"):
+        sw = sweeps[p]
+        beat = int((sw.success_rates > base.success_rate).sum())
+        published = paper.TABLE1 if p == "angle" else paper.TABLE2
+        top_cols = {r.column for r, _ in sw.top(5)}
+        claims.append((f"every {p} rule set beats the baseline", "yes (all 800)",
+                       f"{'yes' if beat == len(sw.rules) else 'no'}: {beat} of {len(sw.rules)}"))
+        claims.append((f"top 5 {p} rule sets share the first three rules of {published[0][0]}", "yes",
+                       "yes" if top_cols == {published[0][0].column} else
+                       "no: " + "; ".join(str(r) for r, _ in sw.top(5))))
+    b += [Heading("The paper's claims"), Table(("claim", "paper", "ours"), tuple(claims))]
+
+    b += [Heading("Notes on the published numbers"),
+          Paragraph("78.93% and 73.91% (Table 1) cannot be success rates over 1600 starts: no count k gives "
+                    "100·k/1600 that rounds to them (the nearest are 78.94% = 1263/1600 and 73.94% = 1183/1600). "
+                    "All other published rates are attainable."),
+          Paragraph("§3.4 writes the best angle rule as [Increase, Unfixed, Unfixed, 0.67, 0.23] once; Table 1 and "
+                    "Fig. 7's caption give Increase, Unfixed, Fixed, which is used here. " + paper.TABLE4_NOTE)]
+
+    # -- figures --------------------------------------------------------------
+    b += [Heading("Fig. 3: the non-learning baseline"),
+          Paragraph(f"Paper: 60 of 1600 stable (3.75%), a J-shaped region. Ours: {base.stable_count} of "
+                    f"{base.grid.size} ({base.success_rate:.2f}%)."),
+          Image(figs["fig3_baseline"], "Fig. 3 (ours): pink dots mark starts that are not stable.")]
+    for p, fig, name in (("angle", "fig4", "Figs. 4A/4B: adapting the attack angle"),
+                         ("stiffness", "fig6", "Figs. 6A/6B: adapting the stiffness")):
+        sw = sweeps[p]
+        published = paper.TABLE1 if p == "angle" else paper.TABLE2
+        top_rows = tuple((str(n + 1), str(r), _pct(v), str(published[n][0]), _pct(published[n][1]))
+                         for n, (r, v) in enumerate(sw.top(5)))
+        b += [Heading(name),
+              Table(("rank", "our top rule set", "ours", "paper's rule set", "paper"), top_rows),
+              Image(figs[f"{fig}a_{p}_sweep"], f"{fig[:4].title()}A (ours): all 800 {p} rule sets; red line: "
+                    "baseline; red circles: our top 5; black crosses: the paper's top 5."),
+              Image(figs[f"{fig}b_{p}_map"], f"{fig[:4].title()}B (ours): starts that fail with our best {p} "
+                    "rule set."),
+              Image(figs[f"{fig}b_paper_rule_{p}_map"], f"The same map for the paper's best {p} rule set "
+                    f"{published[0][0]}.")]
+    b += [Heading("Fig. 5: the best angle rule on the distance landscape (k = 20,000 N/m)"),
+          Paragraph("Paper: from a start left of the J the rule climbs to the stable region; from the right "
+                    "it zig-zags away. Ours, for the paper's best angle rule set " + str(f5.rule) + ":")]
+    for tag, life in (("a", f5.successful), ("b", f5.unsuccessful)):
+        if life is not None:
+            b.append(Image(figs[f"fig5{tag}_lifetime"], f"Fig. 5{tag.upper()} (ours): start α = {life.alpha0:.1f}°, "
+                           f"{life.end.label} after {life.episodes} episodes."))
+    our_best = comb.best_pair("ours")
+    published3 = {(a, s): v for a, s, v in paper.TABLE3}
+    b += [Heading("Fig. 7 and Table 3: adapting both"),
+          Paragraph(f"Paper: the best pair reaches {paper.FIG7_RATE}%; the top 5 of 25 combinations reach "
+                    "75.56–76.31% and all use the best angle rule set."),
+          Paragraph("The 25 pairs of the paper's own top-5 lists, best 5; the paper's rate for the same pair "
+                    "where Table 3 lists it:"),
+          Table(("rank", "angle rule set (Table 1 rank)", "stiffness rule set (Table 2 rank)", "ours", "paper"),
+                tuple((str(n + 1), f"{c.angle_rule} (#{c.angle_rank})", f"{c.stiffness_rule} (#{c.stiffness_rank})",
+                       _pct(c.success_rate), _pct(published3.get((c.angle_rank, c.stiffness_rank))))
+                      for n, c in enumerate(comb.table("paper")[:5]))),
+          Paragraph("The 25 pairs of our own top-5 lists, best 5:"),
+          Table(("rank", "angle rule set (our rank)", "stiffness rule set (our rank)", "ours: our lists"),
+                tuple((str(n + 1), f"{c.angle_rule} (#{c.angle_rank})", f"{c.stiffness_rule} (#{c.stiffness_rank})",
+                       _pct(c.success_rate)) for n, c in enumerate(comb.table("ours")[:5]))),
+          Image(figs["fig7_combined_paper"], f"Fig. 7 (ours) for the paper's pair: {fig7.success_rate:.2f}%."),
+          Image(figs["fig7_combined_ours"], f"Fig. 7 for our best pair: {our_best.success_rate:.2f}%.")]
+
+    b += _search_section(out, sweeps, base, comb, interp)
+
+    if calibration:
+        b += [Heading("Calibration: which reading reproduces the paper?"),
+              Paragraph("Each row is one candidate reading, scored by the mean absolute gap (percentage points) to "
+                        "the 15 published learning rates (Tables 1–3, Fig. 7); best first. The default "
+                        "interpretation was chosen from this table (docs/interpretation.md)."),
+              Table(("reading (differences from the straightforward one)", "all", "Table 1", "Table 2", "Table 3",
+                     "Fig. 5B zig-zag"),
+                    tuple((s["label"], f"{s['errors']['all']:.2f}", f"{s['errors']['table1']:.2f}",
+                           f"{s['errors']['table2']:.2f}", f"{s['errors']['table3']:.2f}",
+                           "yes" if s["zigzag_right"] else "no") for s in calibration))]
+    if timings:
+        b += [Heading("How long each part took"),
+              Table(("part", "seconds"), tuple((k, f"{v:.1f}") for k, v in timings.items()))]
+    return b
+
+
+def _search_section(out: Path, sweeps, base, comb, interp) -> list:
+    """Beyond §3.4: the combined search over all 640,000 pairs, if ``out/search-combined`` holds one."""
+    where = out / SEARCH_DIR
+    b = [Heading("Beyond the paper: every angle rule set × every stiffness rule set")]
+    state, done, total = search_state(where)
+    if state == "unfinished":
+        return b + [Paragraph(f"{where} holds an unfinished search ({done} of {total} chunks); run the same "
+                              f"`slipadapt search combined` command again to finish it, then `slipadapt report "
+                              f"--out {out}`.")]
+    if state == "none":
+        return b + [Paragraph(f"Not run. The paper tested 25 of the 640,000 pairs (§3.4: testing all "
+                              f"'would take just under 1 year'). Run `slipadapt search combined --out "
+                              f"{where}` (resumable; docs/benchmarks.md gives its time on our machine), "
+                              f"then `slipadapt report --out {out}`.")]
+    search = load_search(where)
+    if (search.interpretation != interp or search.grid != base.grid
+            or search.params != base.params.to_dict() or search.integrator != base.integrator):
+        return b + [Paragraph(f"{where} holds a search made with another interpretation, grid, integrator or "
+                              "model constants than this study; it is not shown.")]
+    full = search.pair.size == N_PAIRS
+    scope = "all 640,000 pairs" if full else f"a uniform random sample of {search.pair.size:,} of the 640,000 pairs"
+    where_ = "the whole search" if full else "the sample"
+    best_ = "best pair" if full else "best sampled pair"
+    rank_in = {p: sweeps[p].positions() for p in sweeps}
+    index = {p: {r: i for i, r in enumerate(sweeps[p].rules)} for p in sweeps}
+    best_single = max(float(sweeps[p].success_rates.max()) for p in sweeps)
+    fig7 = comb.best_pair("paper")
+    order = search.ranking()
+    rates = search.success_rates
+
+    def described(pos):
+        a, s = search.rules(int(pos))
+        return (f"{a.behaviour(interp.amount_pairing)} (#{rank_in['angle'][index['angle'][a]]})",
+                f"{s.behaviour(interp.amount_pairing)} (#{rank_in['stiffness'][index['stiffness'][s]]})")
+
+    top = []
+    for n, (pos, count) in enumerate(_best_behaviours(search, interp, 10)):
+        a, s = described(pos)
+        published = (f"#{n + 1}: angle #{paper.TABLE3[n][0]} + stiffness #{paper.TABLE3[n][1]}, "
+                     f"{_pct(paper.TABLE3[n][2])}") if n < len(paper.TABLE3) else ""
+        top.append((str(search.rank(pos)), a, s, str(count), _pct(float(rates[pos])), published))
+    b += [Paragraph(f"The search covers {scope}, each over the {search.grid.size} starts "
+                    f"({search.pair.size * search.grid.size:,} lifetimes), with the interpretation above. "
+                    "A rule set's rank in our own single-parameter sweep is given in brackets."),
+          Heading(f"Table 3 over {where_}: the best pairs", 3),
+          Paragraph("R5 is unused (written ·) when no Fixed change takes the amount R5 (an Increase rule set "
+                    "whose decreases are Unfixed, for example), so pairs that differ only there give the same "
+                    "lifetimes; each such group is one row, with the number of pairs it stands for (a rule "
+                    "set's sweep rank is that of its R5 = 0.01 member)."),
+          Table(("rank", "angle rule set (angle sweep rank)", "stiffness rule set (stiffness sweep rank)", "pairs",
+                 "ours", "paper's Table 3 (25 pairs tested)"), tuple(top))]
+    rows = []
+    for a_rank, s_rank, v in paper.TABLE3:
+        a, s = paper.TABLE1[a_rank - 1][0], paper.TABLE2[s_rank - 1][0]
+        pos = search.position(a, s)
+        rows.append((f"angle #{a_rank} + stiffness #{s_rank}", _pct(v),
+                     "—" if pos is None else _pct(float(rates[pos])),
+                     "not in the sample" if pos is None else f"{search.rank(pos):,}"))
+    best = float(rates[order[0]])
+    beat_single = int((rates > best_single).sum())
+    beat_base = int((rates > base.success_rate).sum())
+    b += [Heading(f"The paper's Table 3 pairs within {where_}", 3),
+          Table(("pair (paper's ranks)", "paper", "ours", f"our rank of {search.pair.size:,}"), tuple(rows)),
+          Paragraph(f"The {best_} reaches {best:.2f}% against {fig7.success_rate:.2f}% for the paper's Fig. 7 pair "
+                    f"in our run (paper: {paper.FIG7_RATE}%, and at most {max(v for *_, v in paper.TABLE3)}% in its "
+                    f"Table 3). {beat_single:,} pairs ({100 * beat_single / search.pair.size:.2f}%) beat the best "
+                    f"single-parameter rule set ({best_single:.2f}%); {beat_base:,} "
+                    f"({100 * beat_base / search.pair.size:.2f}%) beat the baseline ({base.success_rate:.2f}%).")]
+    figs = _search_figures(out, search, {"baseline": base.success_rate, "best single rule set": best_single,
+                                         "paper's Fig. 7 pair (ours)": fig7.success_rate, best_: best})
+    b += [Image(figs["search_table"], "Success rate of every searched pair: rows angle rule sets, columns "
+                "stiffness rule sets, in blocks of 100 by R1–R3 (I/D: Increase/Decrease, F/U: Fixed/Unfixed)."),
+          Image(figs["search_histogram"], "How the pairs' success rates are distributed (log scale).")]
+    return b
+
+
+def _best_behaviours(search, interp, n: int) -> list[tuple[int, int]]:
+    """The ``n`` best distinct pair behaviours: (position of the first such pair, pairs that act alike).
+
+    Pairs whose rule sets differ only in an unused R5 give the same lifetimes,
+    hence the same success count, so every member of a group sits in one run
+    of equal counts in the ranking; scanning ends once the count drops below
+    that of the n-th group.
+    """
+    groups: dict[tuple[str, str], list[int]] = {}
+    last = None
+    for pos in search.ranking():
+        if last is not None and search.successes[pos] < last:
+            break
+        a, s = search.rules(int(pos))
+        key = (a.behaviour(interp.amount_pairing), s.behaviour(interp.amount_pairing))
+        if key in groups:
+            groups[key][1] += 1
+        elif len(groups) < n:
+            groups[key] = [int(pos), 1]
+            if len(groups) == n:
+                last = search.successes[pos]
+    return [(pos, count) for pos, count in groups.values()]
+
+
+def _search_figures(out: Path, search, marks: dict[str, float]) -> dict[str, str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .figures import plot_search_histogram, plot_search_table, save_figure
+
+    paths = {}
+    _, ax = plt.subplots(figsize=(7.5, 6.5), layout="constrained")
+    save_figure(plot_search_table(search, ax), out / FIGURES_DIR / "search_table.png")
+    paths["search_table"] = f"{FIGURES_DIR}/search_table.png"
+    save_figure(plot_search_histogram(search, marks), out / FIGURES_DIR / "search_histogram.png")
+    paths["search_histogram"] = f"{FIGURES_DIR}/search_histogram.png"
+    return paths
+
+
+def write_report(out_dir: Path) -> tuple[Path, Path]:
+    """Write ``report.md`` and ``report.html`` (and the figures) into ``out_dir``."""
+    out = Path(out_dir)
+    blocks = build_report(out)
+    md, page = out / "report.md", out / "report.html"
+    atomic_write(md, lambda tmp: tmp.write_text(to_markdown(blocks)))
+    atomic_write(page, lambda tmp: tmp.write_text(to_html(blocks, "slipadapt reproduction report")))
+    return md, page

@@ -1,0 +1,85 @@
+"""The whole study of the paper in one call: baseline, both sweeps, combinations, Fig. 5,
+calibration of the open choices, and the report (``slipadapt reproduce``).
+
+Every part stores its results under one directory
+(:mod:`slipadapt.results.study_dir`); the report reads them back. The grid's
+first episodes, which are the baseline, run once and serve every part.
+Sweeps resume where an interrupted run stopped.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from ..experiments.combine import combine_from_sweeps
+from ..experiments.landscape import fig5
+from ..experiments.sweep import run_sweep
+from ..model import paper
+from ..model.grid import Grid
+from ..model.integrators import DEFAULT_INTEGRATOR
+from ..model.interpretation import Interpretation
+from ..model.params import SLIPParams
+from ..results.baseline import save_baseline
+from ..results.combine import save_combinations
+from ..results.fig5 import save_fig5
+from ..results.provenance import provenance
+from ..results.store import write_json
+from ..results.study_dir import BASELINE_DIR, CALIBRATE_DIR, COMBINE_DIR, FIG5_DIR, SEARCH_DIR, SWEEP_DIRS, TIMINGS
+from ..simulation.engine import FirstEpisodes
+from .jobs import calibrate_readings
+
+
+def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
+              params: SLIPParams | None = None, grid: Grid | None = None,
+              calibrate: bool = True, search: bool = False, progress: bool = False,
+              integrator: str = DEFAULT_INTEGRATOR) -> dict:
+    """Run every part of the study into ``out_dir`` and write ``report.md``/``report.html``.
+
+    ``search`` also runs (or resumes) the combined search over all 640,000
+    pairs (:func:`~slipadapt.experiments.search.run_search`, about an hour on
+    2 cores), which the report then includes. ``integrator`` runs the whole
+    study under another integrator than the paper's Euler.
+
+    Returns the seconds each part took (also stored in ``timings.json``).
+    """
+    from .report import write_report
+
+    interp = Interpretation() if interpretation is None else interpretation
+    params = SLIPParams() if params is None else params
+    grid = Grid() if grid is None else grid
+    out_dir = Path(out_dir)
+    timings: dict[str, float] = {}
+
+    def timed(name, fn):
+        t0 = time.perf_counter()
+        value = fn()
+        timings[name] = time.perf_counter() - t0
+        return value
+
+    def baseline():
+        first = FirstEpisodes.run(grid, params, integrator)
+        save_baseline(first.baseline(), out_dir / BASELINE_DIR)
+        return first
+
+    first = timed("baseline", baseline)
+    sweeps = {p: timed(f"sweep {p}", lambda p=p: run_sweep(p, out_dir / d, interp, params, grid,
+                                                           progress=progress, integrator=integrator, first=first))
+              for p, d in SWEEP_DIRS.items()}
+    timed("combine", lambda: save_combinations(combine_from_sweeps(sweeps["angle"], sweeps["stiffness"], first),
+                                               out_dir / COMBINE_DIR))
+    meta = provenance(params=params, grid=grid, interpretation=interp, integrator=integrator)
+    timed("fig5", lambda: save_fig5(fig5(paper.TABLE1[0][0], interp, params, grid, integrator=integrator),
+                                    out_dir / FIG5_DIR, meta))
+    if calibrate:
+        timed("calibrate", lambda: calibrate_readings(out_dir / CALIBRATE_DIR, params, grid, integrator,
+                                                      progress=progress, first=first))
+    if search:
+        from ..experiments.search import run_search
+
+        timed("search combined", lambda: run_search(out_dir / SEARCH_DIR, interp, params, grid,
+                                                    progress=progress, integrator=integrator))
+    write_json(out_dir / TIMINGS, timings)
+    timed("report", lambda: write_report(out_dir))
+    write_json(out_dir / TIMINGS, timings)
+    return timings
