@@ -62,3 +62,20 @@ def test_sweep_800_rule_sets(benchmark, parameter, reading, engine):
                            kwargs={"engine": "scalar"}, rounds=1, iterations=1)
         line += f"{benchmark.stats.stats.min:.1f} s"
     print(line + " (targets: <= 120 s, issue 4 <= 45 s)")
+
+
+@pytest.mark.parametrize("reading", ["default", "literal"])
+@pytest.mark.parametrize("parameter", ["angle", "stiffness"])
+def test_sweep_800_rule_sets_exact(benchmark, parameter, reading):
+    """Issue 5: each 800-rule sweep under the continuous-time integrator, in at most 120 s on 2 cores."""
+    interp = DEFAULT if reading == "default" else PAPER_LITERAL
+    first = FirstEpisodes.run(Grid(), SLIPParams(), "exact")
+    learner = RulePairs.one_parameter(parameter, rules_array(all_rule_sets()))
+    small = RulePairs.one_parameter(parameter, rules_array(all_rule_sets()[:2]))
+    run_lifetimes(small, first, interp)  # compile outside the timing
+    outcomes = benchmark.pedantic(run_lifetimes, args=(learner, first, interp), rounds=1, iterations=1)
+    t = benchmark.stats.stats.min
+    best = float(outcomes.successes.max()) / 16.0
+    benchmark.extra_info.update(seconds=t, best_rate=best)
+    print(f"\n{parameter} sweep, exact ({reading} reading, {numba.get_num_threads()} threads): {t:.1f} s, "
+          f"best rule set {best:.2f}% (target <= 120 s)")

@@ -1,7 +1,8 @@
-"""Slow, readable pure-Python reference of the paper's Euler episode (§2.1).
+"""Slow, readable pure-Python references: the paper's Euler episode (§2.1), the exact episode with
+scipy's ``solve_ivp``, and lifetimes with the paper's rules (§2.2) on either.
 
-Written straight from the conventions, independently of the compiled kernel;
-the kernel must agree with it bit for bit.
+Written straight from the conventions, independently of the compiled kernels;
+the Euler kernel must agree with them bit for bit, the exact one within tolerance.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.integrate import solve_ivp
 
 
 @dataclass
@@ -98,8 +100,11 @@ def naive_change(rule, better, delta, opt, fixed_scale, unfixed_scale):
     return amount if increase else -amount
 
 
-def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params):
-    """A lifetime written straight from §2.2 and the interpretation; returns (end, log rows)."""
+def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params, exact=False):
+    """A lifetime written straight from §2.2 and the interpretation; returns (end, log rows).
+
+    Episodes are :func:`naive_euler_episode`, or with ``exact`` :func:`naive_exact_episode`.
+    """
     opt = interp.to_dict()
     angle_scale = 180.0 / math.pi if opt["angle_unit"] == "radians" else 1.0
     k_fixed = interp.stiffness_factor
@@ -110,7 +115,7 @@ def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params):
     log = []
     stable = False
     for i in range(interp.max_episodes):
-        ep = naive_euler_episode(alpha, k, **kw)
+        ep = naive_exact_episode(alpha, k, params) if exact else naive_euler_episode(alpha, k, **kw)
         distance = naive_distance(ep, opt["distance"], params.vx0)
         stable = not ep.fell
         has_delta = not (i == 0 and opt["first_delta"] == "skip")
@@ -141,3 +146,114 @@ def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params):
         if not (interp.alpha_min <= alpha <= interp.alpha_max) or not (0.0 < k < math.inf):
             return "unsuitable", log
     return ("success" if stable and opt["success"] == "final_stable" else "exhausted"), log
+
+
+def reference_events(alpha, k, params, t_end):
+    """Slow, readable reference: both phases with scipy's solve_ivp (DOP853) and its event finder.
+
+    With the conventions of docs/conventions.md: a touchdown needs the body
+    strictly above l0·sin α before it (a flight that starts at or below that
+    height and does not rise keeps falling), a leg that would not compress
+    at touchdown lifts off at once (a stance of zero length), and lift-off is
+    the first crossing l ↑ l0 after touchdown, not touchdown itself.
+    """
+    m, l0, g = params.mass, params.rest_length, params.gravity
+    y_td = params.touchdown_height(alpha)
+    s = np.array([params.x0, params.y0, params.vx0, params.vy0])
+    t = 0.0
+    events = []
+    tol = dict(method="DOP853", rtol=1e-12, atol=1e-12)
+    while t < t_end:
+        def flight(_t, u):
+            return [u[2], u[3], 0.0, -g]
+
+        def touch(_t, u):
+            return u[1] - y_td
+        touch.terminal, touch.direction = True, -1.0
+
+        def ground(_t, u):
+            return u[1]
+        ground.terminal, ground.direction = True, -1.0
+        can_touch = s[1] > y_td or s[3] > 0.0
+        # short steps: a flight polynomial in t lets the solver take steps so long that it steps over
+        # a brief rise above l0·sin α and back (two crossings in one step, no sign change to see)
+        sol = solve_ivp(flight, (t, t_end), s, events=[touch, ground] if can_touch else [ground], max_step=1e-3,
+                        **tol)
+        t, s = sol.t[-1], sol.y[:, -1]
+        if sol.status != 1:
+            break
+        if sol.t_events[-1].size:
+            events.append(("fall", t, *s))
+            break
+        s[1] = y_td  # the event's root, up to the solver's tolerance; exactly the height it stands for
+        events.append(("touchdown", t, *s))
+        foot = s[0] + l0 * math.cos(math.radians(alpha))
+        if (s[0] - foot) * s[2] + s[1] * s[3] >= 0.0:
+            events.append(("liftoff", t, *s))
+            continue
+
+        def stance(_t, u):
+            dx, y = u[0] - foot, u[1]
+            leg = math.hypot(dx, y)
+            f = k / m * (l0 - leg) / leg
+            return [u[2], u[3], f * dx, f * y - g]
+
+        t_touch, ldot = t, ((s[0] - foot) * s[2] + s[1] * s[3]) / l0
+
+        def liftoff(t_, u, t_touch=t_touch, ldot=ldot):
+            # (l − l0)/(t − t_touch): the same sign as l − l0, without the root at touchdown itself,
+            # which a short stance inside the solver's first step would otherwise find
+            if t_ <= t_touch:
+                return ldot
+            return (math.hypot(u[0] - foot, u[1]) - l0) / (t_ - t_touch)
+        liftoff.terminal, liftoff.direction = True, 1.0
+        sol = solve_ivp(stance, (t, t_end), s, events=[liftoff, ground], **tol)
+        t, s = sol.t[-1], sol.y[:, -1]
+        if sol.status != 1:
+            break
+        if sol.t_events[1].size:
+            events.append(("fall", t, *s))
+            break
+        events.append(("liftoff", t, *s))
+    return events
+
+
+def naive_exact_episode(alpha_deg, k, params) -> NaiveEpisode:
+    """The exact episode from :func:`reference_events`, as the record the learner reads."""
+    events = reference_events(alpha_deg, k, params, params.duration)
+    fell = bool(events) and events[-1][0] == "fall"
+    if fell:
+        t, x, y, vx, vy = events[-1][1:]
+    else:  # stable: the state at t = duration, in the phase the last event began
+        t, x, y, vx, vy = _state_at_end(alpha_deg, k, params, events)
+    touchdowns = sum(e[0] == "touchdown" for e in events)
+    foot = None
+    for e in events:
+        if e[0] == "touchdown":
+            foot = e[2] + params.rest_length * math.cos(math.radians(alpha_deg))
+    return NaiveEpisode(fell, x, 0, touchdowns, x, y, vx, vy, float("nan"), foot, t)
+
+
+def _state_at_end(alpha_deg, k, params, events):
+    """Integrate from the last event (or the start) to t = duration in the phase it began."""
+    m, l0, g = params.mass, params.rest_length, params.gravity
+    if not events:
+        t0, s = 0.0, [params.x0, params.y0, params.vx0, params.vy0]
+        stance = False
+    else:
+        t0, s = events[-1][1], list(events[-1][2:])
+        stance = events[-1][0] == "touchdown"
+    if t0 >= params.duration:
+        return (t0, *s)
+    if not stance:
+        u = params.duration - t0
+        return params.duration, s[0] + s[2] * u, s[1] + s[3] * u - 0.5 * g * u * u, s[2], s[3] - g * u
+    foot = s[0] + l0 * math.cos(math.radians(alpha_deg))
+
+    def stance_rhs(_t, u):
+        dx, y = u[0] - foot, u[1]
+        leg = math.hypot(dx, y)
+        f = k / m * (l0 - leg) / leg
+        return [u[2], u[3], f * dx, f * y - g]
+    sol = solve_ivp(stance_rhs, (t0, params.duration), s, method="DOP853", rtol=1e-12, atol=1e-12)
+    return (params.duration, *sol.y[:, -1])

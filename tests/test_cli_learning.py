@@ -4,6 +4,7 @@ import json
 import signal
 import subprocess
 import time
+from pathlib import Path
 
 import pytest
 from test_cli import SCRIPT, run
@@ -135,3 +136,63 @@ def test_ctrl_c_then_resume_gives_the_same_result(tmp_path):
     resumed = json.loads(run("sweep", "stiffness", "--out", str(out), "--json", *grid).stdout)
     clean = json.loads(run("sweep", "stiffness", "--out", str(tmp_path / "clean"), "--json", *grid).stdout)
     assert resumed["top"] == clean["top"] and resumed["all_beat_baseline"] == clean["all_beat_baseline"]
+
+
+EXAMPLE = str(Path(__file__).resolve().parents[1] / "examples" / "direction_rule.py")
+
+
+def test_learning_commands_take_the_integrator_and_record_it(tmp_path):
+    life = json.loads(run("lifetime", "--alpha", "30", "--stiffness", "20000", "--angle-rule", TOP,
+                          "--integrator", "exact", "--json").stdout)
+    assert life["integrator"] == "exact" and life["episodes"] >= 1
+    euler = json.loads(run("lifetime", "--alpha", "30", "--stiffness", "20000", "--angle-rule", TOP,
+                           "--json").stdout)
+    assert euler["integrator"] == "euler"
+    assert euler["episode_log"][0]["distance"] != life["episode_log"][0]["distance"]  # the fall time differs
+    smap = json.loads(run("success", "--angle-rule", TOP, "--integrator", "exact", "--json", *SMALL).stdout)
+    assert smap["integrator"] == "exact" and smap["total"] == 30
+    r = run("sweep", "angle", "--out", str(tmp_path / "s"), "--integrator", "exact", "--dt", "0.002", *SMALL)
+    assert r.returncode == 0, r.stderr
+    manifest = json.loads((tmp_path / "s" / "chunks" / "manifest.json").read_text())
+    assert manifest["integrator"] == "exact" and manifest["params"]["dt"] == 0.002
+    meta = json.loads((tmp_path / "s" / "sweep.json").read_text())["metadata"]
+    assert meta["integrator"] == "exact"
+    r = run("sweep", "angle", "--out", str(tmp_path / "s"), *SMALL)
+    assert r.returncode == 2 and "different settings" in r.stderr and "integrator" in r.stderr
+    r = run("search", "combined", "--out", str(tmp_path / "x"), "--sample", "5", "--integrator", "exact",
+            "--json", *SMALL)
+    assert r.returncode == 0, r.stderr
+    assert json.loads((tmp_path / "x" / "chunks" / "manifest.json").read_text())["integrator"] == "exact"
+
+
+def test_a_rule_file_on_the_command_line(tmp_path):
+    r = run("success", "--rule-file", f"{EXAMPLE}:update", "--json", "--out", str(tmp_path / "m"), *SMALL)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["rule"] == "direction_rule.py:update" and d["angle_rule"] is None and d["total"] == 30
+    assert (tmp_path / "m" / "success_map.png").exists()
+    text = run("success", "--rule-file", EXAMPLE, *SMALL).stdout
+    assert text.startswith("direction_rule.py:update (euler):")
+    life = json.loads(run("lifetime", "--alpha", "80", "--stiffness", "20000", "--rule-file", EXAMPLE,
+                          "--integrator", "exact", "--json").stdout)
+    assert life["rule"] == "direction_rule.py:update" and life["integrator"] == "exact"
+
+
+@pytest.mark.parametrize("body, message", [
+    (None, "does not exist"),
+    ("def update(a, k):\n    return a, k\n", "must take the 7 arguments"),
+    ("def update(a, k, d, dd, s, e, m):\n    return a\n", "must return two numbers"),
+    ("import os\n\ndef update(a, k, d, dd, s, e, m):\n    return a + len(os.getcwd()), k\n", "cannot compile"),
+    ("def update(a, k, d, dd, s, e, m):\n    m[e + 7] = 1.0\n    return a + 1.0, k\n", "during the run"),
+])
+def test_bad_rule_files_exit_2_with_one_line_and_write_nothing(tmp_path, body, message):
+    rule = tmp_path / "rule.py"
+    if body is not None:
+        rule.write_text(body)
+    out = tmp_path / "out"
+    r = run("success", "--rule-file", str(rule), "--out", str(out), *SMALL)
+    assert r.returncode == 2, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and message in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists()
+    r = run("lifetime", "--alpha", "30", "--stiffness", "2e4", "--rule-file", str(rule), "--angle-rule", TOP)
+    assert r.returncode == 2 and ("not both" in r.stderr or message in r.stderr)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
+from naive import reference_events
 
 from slipadapt.kernels import exact as exact_mod
 from slipadapt.kernels.euler import euler_episode
@@ -137,55 +137,6 @@ def check_events(params, alpha, k, res, out):
 
 
 # ---------------------------------------------------------------- reference
-
-def reference_events(alpha, k, params, t_end):
-    """Slow, readable reference: both phases with scipy's solve_ivp (DOP853) and its event finder."""
-    m, l0, g = params.mass, params.rest_length, params.gravity
-    y_td = params.touchdown_height(alpha)
-    s = np.array([params.x0, params.y0, params.vx0, params.vy0])
-    t = 0.0
-    events = []
-    tol = dict(method="DOP853", rtol=1e-12, atol=1e-12)
-    while t < t_end:
-        def flight(_t, u):
-            return [u[2], u[3], 0.0, -g]
-
-        def touch(_t, u):
-            return u[1] - y_td
-        touch.terminal, touch.direction = True, -1.0
-
-        def ground(_t, u):
-            return u[1]
-        ground.terminal, ground.direction = True, -1.0
-        sol = solve_ivp(flight, (t, t_end), s, events=[touch, ground], **tol)
-        t, s = sol.t[-1], sol.y[:, -1]
-        if sol.status != 1:
-            break
-        if sol.t_events[1].size:
-            events.append(("fall", t, *s))
-            break
-        events.append(("touchdown", t, *s))
-        foot = s[0] + l0 * math.cos(math.radians(alpha))
-
-        def stance(_t, u):
-            dx, y = u[0] - foot, u[1]
-            leg = math.hypot(dx, y)
-            f = k / m * (l0 - leg) / leg
-            return [u[2], u[3], f * dx, f * y - g]
-
-        def liftoff(_t, u):
-            return math.hypot(u[0] - foot, u[1]) - l0
-        liftoff.terminal, liftoff.direction = True, 1.0
-        sol = solve_ivp(stance, (t, t_end), s, events=[liftoff, ground], **tol)
-        t, s = sol.t[-1], sol.y[:, -1]
-        if sol.status != 1:
-            break
-        if sol.t_events[1].size:
-            events.append(("fall", t, *s))
-            break
-        events.append(("liftoff", t, *s))
-    return events
-
 
 @pytest.mark.parametrize("alpha, k", [(68.0, 20000.0), (40.0, 10000.0), (60.0, 35000.0)])
 def test_agrees_with_solve_ivp_reference(alpha, k):
@@ -450,3 +401,57 @@ def test_full_grid_fast_and_guarded():
         assert max_energy_error(P, a, k, res, o) <= ENERGY_RTOL
         stable += res.status == TIME
     assert 0 < stable < len(runs)
+
+
+# ---------------------------------------------------------------- lifetimes under exact
+
+@pytest.mark.parametrize("alpha, k, angle, stiffness, reading", [
+    (30.0, 20000.0, "Increase, Unfixed, Fixed, 0.67, 0.23", None, "default"),
+    (80.0, 20000.0, "Increase, Unfixed, Fixed, 0.67, 0.23", None, "default"),
+    (55.0, 8000.0, None, "Increase, Fixed, Fixed, 0.89, 1.00", "default"),
+    (45.0, 30000.0, "Increase, Unfixed, Fixed, 0.67, 0.23", "Increase, Fixed, Fixed, 0.89, 1.00", "default"),
+    (40.0, 15000.0, "Decrease, Fixed, Unfixed, 0.45, 0.12", None, "literal"),
+    (62.0, 25000.0, None, "Decrease, Unfixed, Fixed, 0.34, 0.56", "literal"),
+])
+def test_exact_lifetimes_agree_with_the_solve_ivp_reference(alpha, k, angle, stiffness, reading):
+    from naive import naive_lifetime
+
+    from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL
+    from slipadapt.model.rules import RuleSet
+    from slipadapt.simulation.lifetime import run_lifetime
+
+    interp = (DEFAULT if reading == "default" else PAPER_LITERAL).replace(max_episodes=8)
+    params = SLIPParams(duration=2.0)
+    angle = RuleSet.parse(angle) if angle else None
+    stiffness = RuleSet.parse(stiffness) if stiffness else None
+    res = run_lifetime(alpha, k, angle, stiffness, interp, params, integrator="exact")
+    end, log = naive_lifetime(alpha, k, angle, stiffness, interp, params, exact=True)
+    assert res.end.label == end
+    ref = np.array(log)
+    assert res.log.shape == ref.shape
+    np.testing.assert_array_equal(res.column("stable"), ref[:, 4])
+    np.testing.assert_allclose(res.log[:, :4], ref[:, :4], rtol=0, atol=1e-6)
+    if res.episodes > 1:  # the rule did change the parameters, from distances the two agree on
+        assert not np.all(res.log[:, :2] == res.log[0, :2])
+
+
+@settings(max_examples=15, deadline=None)
+@given(alpha=st.floats(25.0, 85.0), k=st.floats(3000.0, 50000.0),
+       angle=st.one_of(st.none(), st.integers(0, 799)), stiffness=st.one_of(st.none(), st.integers(0, 799)),
+       literal=st.booleans())
+def test_exact_lifetimes_agree_with_the_reference_on_random_starts_and_rules(alpha, k, angle, stiffness, literal):
+    from naive import naive_lifetime
+
+    from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL
+    from slipadapt.model.rules import all_rule_sets
+    from slipadapt.simulation.lifetime import run_lifetime
+
+    rules = all_rule_sets()
+    angle = rules[angle] if angle is not None else None
+    stiffness = rules[stiffness] if stiffness is not None else None
+    interp = (PAPER_LITERAL if literal else DEFAULT).replace(max_episodes=6)
+    params = SLIPParams(duration=1.5)
+    res = run_lifetime(alpha, k, angle, stiffness, interp, params, integrator="exact")
+    end, log = naive_lifetime(alpha, k, angle, stiffness, interp, params, exact=True)
+    assert res.end.label == end
+    np.testing.assert_allclose(res.log, np.array(log), rtol=0, atol=1e-6)

@@ -103,20 +103,21 @@ def compile_rule(function: Callable, name: str | None = None, sha256: str | None
     if len(positional) != len(RULE_PARAMETERS) or len(params) != len(positional):
         raise RuleError(f"rule {_short(name)} must take the 7 arguments ({', '.join(RULE_PARAMETERS)}); "
                         f"it takes {len(params)}")
+    options = dict(error_model="numpy", boundscheck=True)
     try:
-        dispatcher = nb.njit(RULE_SIGNATURE, error_model="numpy", boundscheck=True)(py_func)
+        typed = nb.njit(**options)(py_func)
+        typed.compile(RULE_SIGNATURE.args)
     except Exception as e:  # numba raises many types; each is a rule the engines cannot run
-        message = str(e)
-        if "UniTuple(float64 x 2)" in message or "cannot convert" in message.lower() or "return" in message.lower():
-            raise RuleError(f"rule {_short(name)} must return two numbers (alpha, stiffness): "
-                            f"numba says {_short(_numba_reason(message))}") from None
-        raise RuleError(f"numba cannot compile rule {_short(name)}: {_short(_numba_reason(message))}") from None
+        raise RuleError(f"numba cannot compile rule {_short(name)}: {_short(_numba_reason(str(e)))}") from None
+    returned = typed.overloads[RULE_SIGNATURE.args].signature.return_type
+    if not (isinstance(returned, nb.types.BaseTuple) and len(returned) == 2
+            and all(isinstance(t, (nb.types.Number, nb.types.Boolean)) for t in returned)):
+        raise RuleError(f"rule {_short(name)} must return two numbers (alpha, stiffness); it returns {returned}")
+    dispatcher = nb.njit(RULE_SIGNATURE, **options)(py_func)
     try:
-        out = dispatcher(45.0, 20000.0, 1.0, 1.0, False, 0, np.zeros(MEMORY_SLOTS))
+        dispatcher(45.0, 20000.0, 1.0, 1.0, False, 0, np.zeros(MEMORY_SLOTS))
     except Exception as e:
         raise RuleError(f"rule {_short(name)} raised {type(e).__name__} on a trial call: {_short(e)}") from None
-    if not (isinstance(out, tuple) and len(out) == 2):
-        raise RuleError(f"rule {_short(name)} must return two numbers (alpha, stiffness)")
     return UserRule(name=name, sha256=sha256, function=py_func, dispatcher=dispatcher)
 
 
@@ -141,8 +142,9 @@ def parse_rule_spec(spec: str) -> tuple[Path, str]:
 def load_rule_file(spec: str) -> UserRule:
     """Load, compile and check the rule ``FILE.py:FUNCTION`` (see :func:`compile_rule`).
 
-    The file is run as a module of its own; it may import numpy, math and
-    its own helpers (jitted with ``numba.njit`` if the rule calls them).
+    The file is run as a module of its own. It may import numpy and math;
+    the other plain functions it defines are compiled with numba too, so the
+    rule may call them, and helpers imported from elsewhere must be jitted.
     """
     path, func = parse_rule_spec(spec)
     shown = f"{path.name}:{func}"
@@ -164,18 +166,24 @@ def load_rule_file(spec: str) -> UserRule:
         raise RuleError(f"cannot load rule file {_short(path)}: {type(e).__name__}{where}: {_short(e)}") from None
     if not hasattr(module, func):
         raise RuleError(f"rule file {_short(path)} defines no function {func!r}")
-    return compile_rule(getattr(module, func), name=shown, sha256=hashlib.sha256(text).hexdigest())
+    rule = getattr(module, func)
+    for name, value in list(vars(module).items()):
+        # the file's other plain functions are compiled too, so that the rule can call them
+        if inspect.isfunction(value) and value.__module__ == module_name and value is not rule:
+            setattr(module, name, nb.njit(error_model="numpy", boundscheck=True)(value))
+    return compile_rule(rule, name=shown, sha256=hashlib.sha256(text).hexdigest())
 
 
 def run_guarded(rule: UserRule, run: Callable[[], None]) -> None:
     """Run engine code that calls ``rule``, turning an exception raised inside it into a :class:`RuleError`.
 
-    An exception inside compiled code called through a function pointer
-    reaches Python as a ``SystemError`` whose cause is the original one.
+    An exception raised by the rule inside a parallel kernel reaches Python
+    as a ``SystemError`` whose cause is the original one; in a serial kernel
+    it arrives as itself.
     """
     try:
         run()
-    except SystemError as e:
-        cause = e.__cause__ or e.__context__ or e
+    except Exception as e:
+        cause = (e.__cause__ or e.__context__ or e) if isinstance(e, SystemError) else e
         raise RuleError(f"rule {_short(rule.name)} raised {type(cause).__name__} during the run: "
                         f"{_short(cause)}") from None
