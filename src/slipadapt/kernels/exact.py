@@ -211,17 +211,49 @@ def _partial(s, tau, K, Kp, tmp, foot_x, l0, g, w, new):
     _stages(s, tau, Kp, tmp, foot_x, l0, g, w, new)
 
 
+@nb.njit(cache=True, inline="always")
+def _event_g(kind, x, y, tau, foot_x, l0):
+    """Event function ``kind`` at the body position (x, y) (m) reached τ (s) into the step, and the residual
+    |g| of the stopping test."""
+    if kind == _G_FALL:
+        return y, abs(y)
+    dx = x - foot_x
+    r = math.sqrt(dx * dx + y * y) - l0
+    if kind == _G_LIFTOFF_FIRST:
+        return r / tau, abs(r)
+    return r, abs(r)
+
+
 @nb.njit(cache=True)
 def _event_value(kind, s, tau, K, Kp, tmp, foot_x, l0, g, w, new):
     """Event function at Φ(τ) and the residual |g| used for the stopping test."""
     _partial(s, tau, K, Kp, tmp, foot_x, l0, g, w, new)
-    if kind == _G_FALL:
-        return new[1], abs(new[1])
-    dx = new[0] - foot_x
-    r = math.sqrt(dx * dx + new[1] * new[1]) - l0
-    if kind == _G_LIFTOFF_FIRST:
-        return r / tau, abs(r)
-    return r, abs(r)
+    return _event_g(kind, new[0], new[1], tau, foot_x, l0)
+
+
+@nb.njit(cache=True, inline="always")
+def _secant(a, b, fa, fb):
+    """The next iterate inside the bracket (a, b): regula falsi, or the midpoint where it falls outside."""
+    c = b - fb * (b - a) / (fb - fa)
+    if not (a < c < b):
+        c = 0.5 * (a + b)
+    return c
+
+
+@nb.njit(cache=True, inline="always")
+def _bracket(a, b, fa, fb, c, fc, side):
+    """The bracket (a, b, fa, fb, side) after the iterate c with event value fc (the Illinois rule)."""
+    if (fc > 0.0) == (fb > 0.0):
+        b, fb = c, fc
+        if side == -1:
+            fa *= 0.5
+        side = -1
+    else:
+        a, fa = c, fc
+        if side == 1:
+            fb *= 0.5
+        side = 1
+    return a, b, fa, fb, side
 
 
 @nb.njit(cache=True)
@@ -238,29 +270,72 @@ def _locate(kind, s, h, fa, fb, K, Kp, tmp, foot_x, l0, g, w, new):
     best_res = math.inf
     side = 0
     tol = EVENT_TOL * l0
+    c = best
     for _ in range(EVENT_MAX_ITER):
-        c = b - fb * (b - a) / (fb - fa)
-        if not (a < c < b):
-            c = 0.5 * (a + b)
+        c = _secant(a, b, fa, fb)
         fc, res = _event_value(kind, s, c, K, Kp, tmp, foot_x, l0, g, w, new)
         if res < best_res:
             best, best_res = c, res
         if res <= tol:
             break
-        if (fc > 0.0) == (fb > 0.0):
-            b, fb = c, fc
-            if side == -1:
-                fa *= 0.5
-            side = -1
-        else:
-            a, fa = c, fc
-            if side == 1:
-                fb *= 0.5
-            side = 1
+        a, b, fa, fb, side = _bracket(a, b, fa, fb, c, fc, side)
         if b - a <= 4.0 * _EPS * b:
             break
-    _partial(s, best, K, Kp, tmp, foot_x, l0, g, w, new)
+    if best != c:  # new holds Φ(c); where c is the best iterate that is already Φ(best), bit for bit
+        _partial(s, best, K, Kp, tmp, foot_x, l0, g, w, new)
     return best
+
+
+@nb.njit(cache=True, inline="always")
+def _flight_event(s, y_td, g, rem):
+    """The end of a ballistic flight from state ``s``: (τ in s, event kind), the first of touchdown at
+    ``y_td``, a fall, or −1 for none within ``rem`` (then τ = rem)."""
+    tau_td = _descent_time(s[1] - y_td, s[3], g)
+    tau_fall = _descent_time(s[1], s[3], g)
+    kind = -1
+    tau = rem
+    if tau_fall <= rem and tau_fall <= tau_td:
+        tau = tau_fall
+        kind = EV_FALL
+    elif tau_td < rem:
+        tau = tau_td
+        kind = EV_TOUCHDOWN
+    return tau, kind
+
+
+@nb.njit(cache=True, inline="always")
+def _fly(s, tau, g):
+    """Move state ``s`` along its parabola for τ seconds (vx is constant)."""
+    s[0] += s[2] * tau
+    s[1] += s[3] * tau - 0.5 * g * tau * tau
+    s[3] -= g * tau
+
+
+@nb.njit(cache=True, inline="always")
+def _touch_down(s, y_td, foot_dx, l0):
+    """Put the body at the touchdown height (the flight's root, by construction: the leg has rest length
+    exactly) and return (foot x, dl/dt at touchdown)."""
+    s[1] = y_td
+    foot_x = s[0] + foot_dx
+    return foot_x, ((s[0] - foot_x) * s[2] + s[1] * s[3]) / l0
+
+
+@nb.njit(cache=True, inline="always")
+def _shrink(err):
+    """Factor on a rejected step (scipy's controller)."""
+    return max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+
+
+@nb.njit(cache=True, inline="always")
+def _grow(err, rejected):
+    """Factor on the step after an accepted one (scipy's controller; at most 1 right after a rejection)."""
+    if err == 0.0:
+        factor = MAX_FACTOR
+    else:
+        factor = min(MAX_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+    if rejected:
+        factor = min(1.0, factor)
+    return factor
 
 
 @nb.njit(cache=True, inline="always")
@@ -359,17 +434,7 @@ def _exact_kernel(alpha_deg, stiffness, p, out, record, traj, ev):
 
     while status == _TIME and t < t_end:
         # ---- flight, closed form ----
-        rem = t_end - t
-        tau_td = _descent_time(s[1] - y_td, s[3], g)
-        tau_fall = _descent_time(s[1], s[3], g)
-        kind = -1
-        tau = rem
-        if tau_fall <= rem and tau_fall <= tau_td:
-            tau = tau_fall
-            kind = EV_FALL
-        elif tau_td < rem:
-            tau = tau_td
-            kind = EV_TOUCHDOWN
+        tau, kind = _flight_event(s, y_td, g, t_end - t)
         if record:
             while gi * dt <= t + tau and gi * dt < t_grid_stop:
                 u = gi * dt - t
@@ -378,9 +443,7 @@ def _exact_kernel(alpha_deg, stiffness, p, out, record, traj, ev):
                      PHASE_FLIGHT)
                 n_rows += 1
                 gi += 1
-        s[0] += s[2] * tau
-        s[1] += s[3] * tau - 0.5 * g * tau * tau
-        s[3] -= g * tau
+        _fly(s, tau, g)
         if kind == -1:
             t = t_end
             break
@@ -390,13 +453,11 @@ def _exact_kernel(alpha_deg, stiffness, p, out, record, traj, ev):
             status = _FALL
             n_ev = _event(ev, n_ev, EV_FALL, t, s[0], s[1], s[2], s[3])
             break
-        s[1] = y_td  # the root, by construction: the leg has rest length exactly
-        foot_x = s[0] + foot_dx
+        foot_x, ldot = _touch_down(s, y_td, foot_dx, l0)
         touchdowns += 1
         n_ev = _event(ev, n_ev, EV_TOUCHDOWN, t, s[0], s[1], s[2], s[3])
         if n_ev < 0:
             break
-        ldot = ((s[0] - foot_x) * s[2] + s[1] * s[3]) / l0
         if ldot >= 0.0:
             # The leg would extend at once: a stance of zero length.
             n_ev = _event(ev, n_ev, EV_LIFTOFF, t, s[0], s[1], s[2], s[3])
@@ -425,7 +486,7 @@ def _exact_kernel(alpha_deg, stiffness, p, out, record, traj, ev):
             # advances; the error is ~h^8 for the smooth stance field, so this
             # only matters near the singular l = 0.
             if err >= 1.0 and h > h_min:
-                h *= max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+                h *= _shrink(err)
                 rejected = True
                 continue
             steps += 1
@@ -465,14 +526,8 @@ def _exact_kernel(alpha_deg, stiffness, p, out, record, traj, ev):
                 for i in range(4):
                     K[0, i] = K[_N_STAGES, i]
                 first = False
-                if err == 0.0:
-                    factor = MAX_FACTOR
-                else:
-                    factor = min(MAX_FACTOR, SAFETY * err ** ERROR_EXPONENT)
-                if rejected:
-                    factor = min(1.0, factor)
-                    rejected = False
-                h *= factor
+                h *= _grow(err, rejected)
+                rejected = False
                 continue
             t += tau
             if kind == EV_FALL:

@@ -43,10 +43,24 @@ import math
 import numba as nb
 import numpy as np
 
+from ..model.integrators import EULER_CODE
 from ..model.status import EpisodeEnd
 from .descent import D_VX, D_VY, D_X, D_Y, descent_steps, descent_table
-from .euler import DEG, euler_episode
+from .euler import DEG
 from .flight import clear_steps, coast, coast_pair
+from .lane_lifetimes import (
+    B_ALPHA,
+    B_START,
+    B_STIFFNESS,
+    DRAIN_LANES,
+    LANES,
+    ST_DESCENT_STEPS,
+    STATS,
+    drain,
+    finished,
+    new_book,
+    next_episode,
+)
 from .layout import (
     N_LOG,
     N_OUT,
@@ -70,28 +84,12 @@ from .layout import (
     P_X0,
     P_Y0,
 )
-from .learning import (
-    CACHE_ROWS,
-    CONTINUE,
-    MEMORY_SLOTS,
-    compiled_for,
-    deal,
-    episode_distance,
-    is_user_rule,
-    learning_step,
-    memo_rows,
-    record_lifetime,
-    rule_pairs,
-)
-from .memo import N_MEMO_VALUES, capacity, clear, new_memos, recall_episode, store_episode
+from .learning import CACHE_ROWS, compiled_for, deal, episode_distance, is_user_rule, memo_rows
+from .memo import N_MEMO_VALUES, capacity, new_memos
 
-LANES = 16
-"""Starts in flight per task (one AVX-512 register holds 8 float64; 16 measured fastest)."""
 SYNC_STEPS = 64
 """Euler steps of :func:`advance` between checks for lanes that finished or lifted off (on 100
 literal angle rule sets, 2026-12-12: 64 and 32 within this VM's noise, 16, 24 and 128 slower)."""
-DRAIN_LANES = 6
-"""Below this many busy lanes, with no start left to take, the task finishes on the scalar kernel."""
 
 # rows of the lane state array
 S_X, S_Y, S_VX, S_VY, S_STANCE, S_FOOT, S_LEG, S_W, S_YTD, S_FDX = range(10)
@@ -311,13 +309,6 @@ def finish_episode(S, j, dt, rec):
     return _FALL if S[S_FELL, j] > 0.0 else _TIME
 
 
-ST_SIMULATED_EPISODES, ST_SIMULATED_STEPS, ST_MEMO_EPISODES, ST_MEMO_STEPS, ST_DESCENT_STEPS = range(5)
-STATS = ("simulated_episodes", "simulated_steps", "memo_episodes", "memo_steps", "descent_steps")
-"""What :func:`lanes_batch` returns, in the order of the ``ST_*`` slots: episodes simulated and their
-Euler steps, then those the memo served, then how many of the simulated steps the shared apex descent
-supplied (see :func:`skip_descent`)."""
-
-
 @_jit
 def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, n_steps, cache_rows, table_size,
               descent, top, fell, status, out, stats):
@@ -325,7 +316,8 @@ def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, n_s
 
     Writes ``status[r, s]`` and ``out[r, s]`` for every pair r and start s in
     ``starts``, exactly as :func:`~slipadapt.kernels.learning.lifetime_batch`,
-    and adds the work done to ``stats`` (slots ``ST_*``). ``first_d`` is
+    and adds the work done to ``stats`` (slots ``ST_*`` of
+    :mod:`~slipadapt.kernels.lane_lifetimes`). ``first_d`` is
     :func:`~slipadapt.kernels.learning.first_distances`; each lane's memo holds
     ``cache_rows`` episodes in a hash table of ``table_size``
     (:func:`~slipadapt.kernels.memo.capacity`). ``descent``, ``top`` and
@@ -337,138 +329,44 @@ def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, n_s
     loop creates no array views and takes no dict from a list, whose
     reference counts had cost about a sixth of a sweep's time.
     """
-    n_pairs = rule_pairs(learner)
     S = np.zeros((N_STATE, LANES))
-    start = np.full(LANES, -1, np.int64)  # the lane's start, -1 once it has none
-    pair = np.zeros(LANES, np.int64)  # the lane's current rule pair
-    episode = np.zeros(LANES, np.int64)  # the lane's current episode, 0-based
-    alpha = np.zeros(LANES)
-    k = np.zeros(LANES)
-    d_prev = np.zeros(LANES)
-    ready = np.full(LANES, -1, np.int64)  # status of the lane's finished episode, -1: begin a lifetime
-    ready_d = np.zeros(LANES)  # D of the lane's finished episode, m
     busy = np.zeros(LANES, np.bool_)  # the lane is simulating an episode
     skipped = np.zeros(LANES)  # steps of the lane's episode taken from the shared descent
-    memory = np.zeros((LANES, MEMORY_SLOTS))  # a user rule's memory, per lane
     rec = np.empty(N_OUT)
     memos = new_memos(LANES, cache_rows, N_MEMO_VALUES, table_size)
+    book = new_book(starts)
+    ints, floats, _, queue = book
     no_log = np.empty((0, N_LOG))
     l0, g, dt = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT]
     n_steps_f = float(n_steps)
-    queue = 0
     running = 0
-    for j in range(LANES):
-        if queue < starts.shape[0]:
-            start[j] = starts[queue]
-            queue += 1
-            pair[j] = -1
     while True:
         for j in range(LANES):
-            if busy[j] or start[j] < 0:
+            if busy[j] or ints[B_START, j] < 0:
                 continue
-            st = ready[j]
-            d = ready_d[j]
-            ready[j] = -1
-            while True:
-                s = start[j]
-                if st < 0:  # begin the lane's next lifetime with its stored first episode
-                    pair[j] += 1
-                    if pair[j] == n_pairs:
-                        if queue == starts.shape[0]:
-                            start[j] = -1
-                            break
-                        start[j] = starts[queue]
-                        queue += 1
-                        s = start[j]
-                        pair[j] = 0
-                        clear(memos, j)
-                    episode[j] = 0
-                    alpha[j] = alpha0[s]
-                    k[j] = k0[s]
-                    d_prev[j] = 0.0
-                    memory[j, :] = 0.0
-                    st = first_status[s]
-                    d = first_d[s]
-                r = pair[j]
-                code, a, kk, d = learning_step(learner, r, episode[j], alpha[j], k[j], d_prev[j], st, d, interp,
-                                               memory[j], no_log)
-                if code != CONTINUE:
-                    status[r, s] = code
-                    record_lifetime(out[r, s], episode[j], a, kk, d)
-                    st = -1
-                    continue
-                episode[j] += 1
-                alpha[j] = a
-                k[j] = kk
-                d_prev[j] = d
-                st, d, steps = recall_episode(memos, j, a, kk)
-                if st >= 0:
-                    stats[ST_MEMO_EPISODES] += 1.0
-                    stats[ST_MEMO_STEPS] += steps
-                    continue
-                start_episode(S, j, a, kk, p)
+            if next_episode(j, book, starts, learner, alpha0, k0, first_status, first_d, interp, memos, no_log,
+                            status, out, stats):
+                start_episode(S, j, floats[B_ALPHA, j], floats[B_STIFFNESS, j], p)
                 skipped[j] = skip_descent(S, j, descent, top, fell, n_steps)
                 busy[j] = True
                 running += 1
-                break
         if running == 0:
             break
-        if queue == starts.shape[0] and running < DRAIN_LANES:
+        if queue[0] == starts.shape[0] and running < DRAIN_LANES:
             for j in range(LANES):
                 if busy[j]:
-                    _drain(start[j], pair[j], episode[j], alpha[j], k[j], d_prev[j], learner, alpha0, k0,
-                           first_status, first_d, interp, p, n_steps, memos, j, memory[j], status, out, stats)
+                    drain(j, book, learner, EULER_CODE, alpha0, k0, first_status, first_d, interp, p, n_steps,
+                          memos, status, out, stats)
             break
         advance(S, SYNC_STEPS, l0, g, dt, n_steps_f)
         fly_all(S, busy, g, dt, n_steps_f)
         for j in range(LANES):
             if busy[j] and S[S_RUN, j] == 0.0:
                 st = finish_episode(S, j, dt, rec)
-                d = episode_distance(st, rec, interp, p)
                 busy[j] = False
                 running -= 1
-                ready[j] = st
-                ready_d[j] = d
-                stats[ST_SIMULATED_EPISODES] += 1.0
-                stats[ST_SIMULATED_STEPS] += rec[O_STEPS]
                 stats[ST_DESCENT_STEPS] += skipped[j]
-                store_episode(memos, j, alpha[j], k[j], st, d, rec[O_STEPS])
-
-
-@_jit
-def _drain(s, r, e, alpha, k, d_prev, learner, alpha0, k0, first_status, first_d, interp, p, n_steps, memos, j,
-           memory, status, out, stats):
-    """Finish a lane's start on the scalar kernel: episode ``e`` at (α, k) of pair ``r``, then the rest.
-
-    The same steps as :func:`~slipadapt.kernels.learning.lifetime` with the
-    lane's memo, written out so that the work done is counted in ``stats``.
-    """
-    no_log = np.empty((0, N_LOG))
-    rec = np.empty(N_OUT)
-    n_pairs = rule_pairs(learner)
-    while True:
-        st, d, steps = recall_episode(memos, j, alpha, k)
-        if st >= 0:
-            stats[ST_MEMO_EPISODES] += 1.0
-            stats[ST_MEMO_STEPS] += steps
-        else:
-            st = euler_episode(alpha, k, p, n_steps, rec)
-            d = episode_distance(st, rec, interp, p)
-            stats[ST_SIMULATED_EPISODES] += 1.0
-            stats[ST_SIMULATED_STEPS] += rec[O_STEPS]
-            store_episode(memos, j, alpha, k, st, d, rec[O_STEPS])
-        code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, st, d, interp, memory, no_log)
-        while code != CONTINUE:
-            status[r, s] = code
-            record_lifetime(out[r, s], e, alpha, k, d_prev)
-            r += 1
-            if r == n_pairs:
-                return
-            e = 0
-            memory[:] = 0.0
-            code, alpha, k, d_prev = learning_step(learner, r, 0, alpha0[s], k0[s], 0.0, first_status[s],
-                                                   first_d[s], interp, memory, no_log)
-        e += 1
+                finished(j, book, st, episode_distance(st, rec, interp, p), rec[O_STEPS], memos, stats)
 
 
 def _lanes_batch(tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, p, n_steps, cache_rows,

@@ -10,9 +10,9 @@ or a rule a user wrote (:class:`~slipadapt.simulation.userrule.UserRule`).
 The engines give bit-identical results (``tests/test_lanes.py``,
 ``tests/test_user_rules.py``):
 
-* ``"lanes"`` (the default): SIMD lanes (:mod:`slipadapt.kernels.lanes`) for
-  Euler; where lanes do not apply (the ``exact`` integrator, the
-  ``path_length`` reading of D, which they do not track) it runs the scalar
+* ``"lanes"`` (the default): SIMD lanes, :mod:`slipadapt.kernels.lanes` for
+  Euler and :mod:`slipadapt.kernels.exact_lanes` for ``exact``; for the
+  ``path_length`` reading of D, which lanes do not track, it runs the scalar
   engine.
 * ``"scalar"``: :func:`slipadapt.kernels.learning.lifetime_batch`, the readable
   reference, for every integrator.
@@ -27,6 +27,7 @@ import numpy as np
 from ..errors import InputError
 from ..kernels.euler import euler_batch
 from ..kernels.exact import exact_batch
+from ..kernels.exact_lanes import exact_lanes_batch
 from ..kernels.lanes import lanes_batch
 from ..kernels.layout import L_ALPHA, L_DISTANCE, L_EPISODES, L_STIFFNESS, N_LIFE, N_OUT, N_RULE, O_DISTANCE, O_STEPS
 from ..kernels.learning import CACHE_ROWS, first_distances, lifetime_batch
@@ -222,15 +223,17 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
     out = np.empty((n_pairs, n_starts, N_LIFE))
     interp, p = interpretation.as_array(), first.params.as_array()
     first_d = first_distances(first.status, first.record, interp, p)
-    lanes = (engine == "lanes" and first.integrator == EULER
-             and interpretation.distance is not Distance.PATH_LENGTH)
+    lanes = engine == "lanes" and interpretation.distance is not Distance.PATH_LENGTH
     stats = {}
 
     def run():
         nonlocal stats
-        if lanes:
+        if lanes and first.integrator == EULER:
             stats = lanes_batch(kernel_learner, first.alpha0, first.stiffness0, first.status, first_d, interp, p,
                                 first.params.n_steps, status, out, cache_rows=cache_rows)
+        elif lanes:
+            stats = exact_lanes_batch(kernel_learner, first.alpha0, first.stiffness0, first.status, first_d, interp,
+                                      p, status, out, cache_rows=cache_rows)
         else:
             lifetime_batch(kernel_learner, INTEGRATORS[first.integrator].code, first.alpha0, first.stiffness0,
                            first.status, first_d, interp, p, first.params.n_steps, status, out,
