@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model.integrators import EULER
 from ..model.interpretation import Interpretation
 from ..model.rules import RuleSet
 from ..model.status import LifetimeEnd
@@ -60,7 +61,7 @@ def load_fig5(out_dir: Path) -> Fig5:
     """Read what :func:`save_fig5` stored."""
     d = json.loads((Path(out_dir) / FIG5_FILE).read_text())
     interp = Interpretation.from_dict(d["metadata"]["interpretation"])
-    integrator = d["metadata"].get("integrator", "euler")
+    integrator = d["metadata"].get("integrator", EULER)
     rule = RuleSet.parse(d["rule"])
 
     def life(x):

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model.integrators import EULER
 from ..model.interpretation import Interpretation
 from ..model.rules import RuleSet
 from ..model.status import LifetimeEnd
@@ -52,7 +53,7 @@ class LifetimeResult:
     stiffness_rule: RuleSet | None
     interpretation: Interpretation = field(repr=False)
     rule: str | None = None
-    integrator: str = "euler"
+    integrator: str = EULER
 
     @property
     def success(self) -> bool:

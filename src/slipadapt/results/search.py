@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.grid import Grid
+from ..model.integrators import EULER
 from ..model.interpretation import Interpretation
 from ..model.rules import RuleSet, all_rule_sets
 from .chunkstore import MANIFEST
@@ -54,7 +55,7 @@ class SearchResult:
     @property
     def integrator(self) -> str:
         """The integrator the search ran with (as its provenance records it)."""
-        return self.metadata.get("integrator", "euler")
+        return self.metadata.get("integrator", EULER)
 
     @property
     def params(self) -> dict:

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model.grid import Grid
+from ..model.integrators import EULER
 from ..model.interpretation import Interpretation
 from ..model.params import SLIPParams
 from ..model.rules import RuleSet
@@ -38,7 +39,7 @@ class SuccessMap:
     params: SLIPParams
     metadata: dict = field(default_factory=dict)
     rule: str | None = None
-    integrator: str = "euler"
+    integrator: str = EULER
 
     @property
     def success(self) -> np.ndarray:

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.grid import Grid
+from ..model.integrators import EULER
 from ..model.interpretation import Interpretation
 from ..model.params import SLIPParams
 from ..model.rules import RuleSet
@@ -52,7 +53,7 @@ class SweepResult:
     params: SLIPParams
     seconds: float = float("nan")
     metadata: dict = field(default_factory=dict)
-    integrator: str = "euler"
+    integrator: str = EULER
 
     @property
     def successes(self) -> np.ndarray:
@@ -145,5 +146,5 @@ def load_sweep(out_dir: Path) -> SweepResult:
         alpha=cols["alpha"].reshape(shape), stiffness=cols["stiffness"].reshape(shape),
         interpretation=Interpretation.from_dict(meta["interpretation"]),
         params=SLIPParams(**meta["params"]), seconds=seconds, metadata=meta,
-        integrator=meta.get("integrator", "euler"),
+        integrator=meta.get("integrator", EULER),
     )

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import paper
+from ..model.integrators import EULER
 from ..model.interpretation import PAPER_LITERAL
 from ..results.baseline import load_baseline
 from ..results.calibration import load_calibration
@@ -43,7 +44,7 @@ def _gap(ours: float, theirs: float) -> str:
 
 def _integrator(base) -> str:
     """The integrator in words, as the report's header gives it."""
-    if base.integrator == "euler":
+    if base.integrator == EULER:
         return f"Euler, Δt = {base.params.dt} s"
     return f"{base.integrator} (continuous time; the paper used Euler at Δt = 1 ms)"
 
