@@ -95,11 +95,12 @@ from .layout import (
 from .learning import CACHE_ROWS, compiled_for, deal, episode_distance, is_user_rule, memo_rows
 from .memo import N_MEMO_VALUES, capacity, new_memos
 
-# columns of a lane's scalar state E[lane, column]
-(E_T, E_FOOT, E_STEPS, E_TOUCH, E_STANCE, E_STATUS, E_W, E_YTD, E_FDX, E_H0, E_HMIN, E_H, E_FIRST, E_REJECTED,
- E_LAST, E_ERR, E_LDOT, E_RNEW, E_KIND, E_TAU, E_PHASE, E_REQUEST, E_LKIND, E_LA, E_LB, E_LFA, E_LFB, E_LBEST,
- E_LBEST_RES, E_LSIDE, E_LITER) = range(31)
-N_E = 31
+# columns of a lane's scalar state E[lane, column] (its state s, foot x, k/m and request live in the
+# evaluation's rows X0, FOOT, W and H)
+(E_T, E_STEPS, E_TOUCH, E_STANCE, E_STATUS, E_YTD, E_FDX, E_H0, E_HMIN, E_H, E_FIRST, E_REJECTED, E_LAST, E_ERR,
+ E_LDOT, E_RNEW, E_KIND, E_TAU, E_PHASE, E_LKIND, E_LA, E_LB, E_LFA, E_LFB, E_LBEST, E_LBEST_RES, E_LSIDE,
+ E_LITER) = range(28)
+N_E = 28
 
 # phases of a lane
 PH_DONE = 0.0  # no episode, or its episode has ended
@@ -111,34 +112,6 @@ _TIME = int(EpisodeEnd.TIME)
 _FALL = int(EpisodeEnd.FALL)
 _jit = nb.njit(cache=True, error_model="numpy")
 _jit_inline = nb.njit(cache=True, error_model="numpy", inline="always")
-
-
-@_jit_inline
-def _stage(st, X0, H, FOOT, W, KS, l0, g):
-    """DOP853 stage ``st`` (a constant at each call, so the sum over earlier stages unrolls) of every lane."""
-    for j in range(X0.shape[1]):
-        ax = 0.0
-        ay = 0.0
-        au = 0.0
-        av = 0.0
-        for jj in range(st):
-            a = _A[st, jj]
-            ax += a * KS[jj, 0, j]
-            ay += a * KS[jj, 1, j]
-            au += a * KS[jj, 2, j]
-            av += a * KS[jj, 3, j]
-        h = H[j]
-        x = X0[0, j] + h * ax
-        y = X0[1, j] + h * ay
-        vx = X0[2, j] + h * au
-        vy = X0[3, j] + h * av
-        dx = x - FOOT[j]
-        leg = math.sqrt(dx * dx + y * y)
-        s = W[j] * (l0 - leg) / leg
-        KS[st, 0, j] = vx
-        KS[st, 1, j] = vy
-        KS[st, 2, j] = s * dx
-        KS[st, 3, j] = s * y - g
 
 
 @_jit
