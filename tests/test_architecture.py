@@ -97,15 +97,15 @@ print(bad)
     assert r.stdout.strip() == "[]"
 
 
-def test_the_public_api_is_flat_and_covers_the_readme():
+def test_the_public_api_is_flat_and_covers_the_readme_and_docs():
     for name in slipadapt.__all__:
         assert getattr(slipadapt, name) is not None
-    readme = (ROOT / "README.md").read_text()
     used = set()
-    for block in re.findall(r"```python\n(.*?)```", readme, re.S):
-        for names in re.findall(r"from slipadapt import \(?([^)\n]*(?:\n[^)\n]*)*?)\)?\n", block):
-            used |= {n.strip() for n in names.replace("\n", ",").split(",") if n.strip()}
-        assert "from slipadapt." not in block, "README examples import from slipadapt itself"
+    for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        for block in re.findall(r"```python\n(.*?)```", page.read_text(), re.S):
+            for names in re.findall(r"from slipadapt import \(?([^)\n]*(?:\n[^)\n]*)*?)\)?\n", block):
+                used |= {n.strip() for n in names.replace("\n", ",").split(",") if n.strip()}
+            assert "from slipadapt." not in block, f"{page.name}: examples import from slipadapt itself"
     assert used and used <= set(slipadapt.__all__), used - set(slipadapt.__all__)
     with pytest.raises(AttributeError):
         slipadapt.no_such_name  # noqa: B018
