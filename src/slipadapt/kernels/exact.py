@@ -33,12 +33,13 @@ t = duration. A start at or below ground (y0 ≤ 0) is a fall at t = 0.
 
 from __future__ import annotations
 
+import importlib.util
 import math
+from pathlib import Path
 from typing import NamedTuple
 
 import numba as nb
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _dop853
 
 from ..model.status import PHASE_FLIGHT, PHASE_STANCE, EpisodeEnd
 from .euler import BATCH_CHUNK
@@ -107,6 +108,27 @@ H_MIN_FRACTION = 1e-10
 # so a 10 s episode at dt = 1 ms has rows t = 0 … 9.999 s plus t = 10 s.
 GRID_TOL = 1e-6
 
+
+def _dop853_coefficients():
+    """scipy's table of the Dormand–Prince 8(5,3) coefficients (``scipy.integrate._ivp.dop853_coefficients``).
+
+    The file holds numbers only and imports nothing but numpy; it is loaded
+    on its own, because importing ``scipy.integrate`` for it took 0.3 s of
+    every command's start.
+    """
+    spec = importlib.util.find_spec("scipy")
+    path = Path(spec.origin).parent / "integrate" / "_ivp" / "dop853_coefficients.py"
+    if not path.is_file():  # a scipy laid out otherwise: import it the ordinary way
+        from scipy.integrate._ivp import dop853_coefficients
+
+        return dop853_coefficients
+    table = importlib.util.spec_from_file_location("_slipadapt_dop853_coefficients", path)
+    module = importlib.util.module_from_spec(table)
+    table.loader.exec_module(module)
+    return module
+
+
+_dop853 = _dop853_coefficients()
 _N_STAGES = _dop853.N_STAGES
 _A = np.ascontiguousarray(_dop853.A[:_N_STAGES, :_N_STAGES], dtype=np.float64)
 _B = np.ascontiguousarray(_dop853.B, dtype=np.float64)
