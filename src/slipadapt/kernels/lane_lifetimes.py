@@ -23,6 +23,7 @@ from .learning import (
     episode_distance,
     learning_step,
     record_lifetime,
+    reset_memory,
     rule_pairs,
     simulate,
 )
@@ -101,12 +102,12 @@ def next_episode(j, book, starts, learner, alpha0, k0, first_status, first_d, in
             floats[B_ALPHA, j] = alpha0[s]
             floats[B_STIFFNESS, j] = k0[s]
             floats[B_D_PREV, j] = 0.0
-            memory[j, :] = 0.0
+            reset_memory(learner, memory, j)
             st = first_status[s]
             d = first_d[s]
         r = ints[B_PAIR, j]
         code, a, kk, d = learning_step(learner, r, ints[B_EPISODE, j], floats[B_ALPHA, j], floats[B_STIFFNESS, j],
-                                       floats[B_D_PREV, j], st, d, interp, memory[j], no_log)
+                                       floats[B_D_PREV, j], st, d, interp, memory, j, no_log)
         if code != CONTINUE:
             status[r, s] = code
             record_lifetime(out[r, s], ints[B_EPISODE, j], a, kk, d)
@@ -146,7 +147,6 @@ def drain(j, book, learner, integrator, alpha0, k0, first_status, first_d, inter
     ints, floats, memory, _ = book
     s, r, e = ints[B_START, j], ints[B_PAIR, j], ints[B_EPISODE, j]
     alpha, k, d_prev = floats[B_ALPHA, j], floats[B_STIFFNESS, j], floats[B_D_PREV, j]
-    mem = memory[j]
     no_log = np.empty((0, N_LOG))
     rec = np.empty(N_OUT)
     n_pairs = rule_pairs(learner)
@@ -161,7 +161,7 @@ def drain(j, book, learner, integrator, alpha0, k0, first_status, first_d, inter
             stats[ST_SIMULATED_EPISODES] += 1.0
             stats[ST_SIMULATED_STEPS] += rec[O_STEPS]
             store_episode(memos, j, alpha, k, st, d, rec[O_STEPS])
-        code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, st, d, interp, mem, no_log)
+        code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, st, d, interp, memory, j, no_log)
         while code != CONTINUE:
             status[r, s] = code
             record_lifetime(out[r, s], e, alpha, k, d_prev)
@@ -169,7 +169,7 @@ def drain(j, book, learner, integrator, alpha0, k0, first_status, first_d, inter
             if r == n_pairs:
                 return
             e = 0
-            mem[:] = 0.0
+            reset_memory(learner, memory, j)
             code, alpha, k, d_prev = learning_step(learner, r, 0, alpha0[s], k0[s], 0.0, first_status[s],
-                                                   first_d[s], interp, mem, no_log)
+                                                   first_d[s], interp, memory, j, no_log)
         e += 1

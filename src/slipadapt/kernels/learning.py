@@ -295,28 +295,46 @@ def rule_at(rules, r):
             rules[r, R_R5])
 
 
-def learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, log):
+def learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, j, log):
     """The learning step of rule pair ``r`` of ``learner`` after episode ``e``; returns (code, α, k, D).
 
     Compiled code only: dispatches on the learner's type to
     :func:`after_episode` (the paper's rule pairs) or :func:`after_episode_user`
-    (a user's rule, which has one pair and uses ``memory``).
+    (a user's rule, which has one pair and uses row ``j`` of the
+    (lanes × :data:`MEMORY_SLOTS`) ``memory``).
     """
     raise NotImplementedError("learning_step runs in compiled code only")
 
 
 @overload(learning_step, jit_options={"error_model": "numpy", "cache": True})
-def _learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, log):
+def _learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, j, log):
     if isinstance(learner, types.FunctionType):
-        def user(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, log):
-            return after_episode_user(e, alpha, k, d_prev, status, distance, learner, memory, interp, log)
+        def user(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, j, log):
+            return after_episode_user(e, alpha, k, d_prev, status, distance, learner, memory[j], interp, log)
         return user
 
-    def paper(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, log):
+    # the paper's rules leave memory alone: no row view is made, since that costs a
+    # reference count on every learning step of a sweep
+    def paper(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, j, log):
         angle_rules, stiffness_rules, adapt_angle, adapt_stiffness = learner
         return after_episode(e, alpha, k, d_prev, status, distance, rule_at(angle_rules, r),
                              rule_at(stiffness_rules, r), adapt_angle, adapt_stiffness, interp, log)
     return paper
+
+
+def reset_memory(learner, memory, j):
+    """Zero row ``j`` of ``memory`` for a new lifetime (compiled code only; nothing to do for the paper's rules)."""
+    raise NotImplementedError("reset_memory runs in compiled code only")
+
+
+@overload(reset_memory, jit_options={"cache": True})
+def _reset_memory(learner, memory, j):
+    if isinstance(learner, types.FunctionType):
+        def user(learner, memory, j):
+            for m in range(memory.shape[1]):
+                memory[j, m] = 0.0
+        return user
+    return lambda learner, memory, j: None
 
 
 def rule_pairs(learner):
@@ -349,16 +367,16 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
 
     ``integrator`` is an integrator code. If ``first_status`` ≥ 0 the first
     episode is not run but taken as (``first_status``, ``first_d``), since
-    every lifetime starts with its baseline episode. ``memory`` (the user
-    rule's slots) is zeroed first; ``memos`` (:func:`~slipadapt.kernels.memo.new_memos`)
-    and ``j`` are the episode memo to use. ``out`` (length N_LIFE) receives the
+    every lifetime starts with its baseline episode. ``memos``
+    (:func:`~slipadapt.kernels.memo.new_memos`) and ``j`` are the episode memo
+    to use, and row ``j`` of ``memory`` the user rule's slots, zeroed first. ``out`` (length N_LIFE) receives the
     outcome; ``log`` (max_episodes × N_LOG, or 0 rows for none) one row per episode.
     """
     rec = np.empty(N_OUT)
     alpha = alpha0
     k = k0
     d_prev = 0.0
-    memory[:] = 0.0
+    reset_memory(learner, memory, j)
     for e in range(int(interp[I_MAX_EPISODES])):
         if e == 0 and first_status >= 0:
             status = first_status
@@ -366,7 +384,7 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
         else:
             status, distance = memo_episode(integrator, alpha, k, interp, p, n_steps, rec, memos, j)
         code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp,
-                                               memory, log)
+                                               memory, j, log)
         if code != CONTINUE:
             record_lifetime(out, e, alpha, k, d_prev)
             return code
@@ -381,7 +399,7 @@ def _lifetime_batch(tasks, n_task_starts, learner, integrator, alpha0, k0, first
         # one memo per task, cleared for each start: all the start's pairs share it, because the
         # same (α, k) recurs across rule sets from the same start
         memos = new_memos(1, rows, N_MEMO_VALUES, table_size)
-        memory = np.zeros(MEMORY_SLOTS)
+        memory = np.zeros((1, MEMORY_SLOTS))
         for i in range(n_task_starts[t]):
             s = tasks[t, i]
             clear(memos, 0)
@@ -477,6 +495,6 @@ def run_lifetime_kernel(learner, integrator, alpha0, k0, interp, p, n_steps, out
     """
     memos = new_memos(1, 0, N_MEMO_VALUES, capacity(0))
     args = (learner, 0, int(integrator), float(alpha0), float(k0), interp, p, int(n_steps), -1, 0.0,
-            np.zeros(MEMORY_SLOTS), memos, 0, out, log)
+            np.zeros((1, MEMORY_SLOTS)), memos, 0, out, log)
     kernel = compiled_for(lifetime.py_func, args) if is_user_rule(learner) else lifetime
     return kernel(*args)
