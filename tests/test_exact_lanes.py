@@ -9,7 +9,7 @@ from test_learning import OPTION
 from slipadapt.kernels import exact_lanes as xl
 from slipadapt.kernels import learning
 from slipadapt.kernels.exact import exact_record
-from slipadapt.kernels.layout import N_OUT
+from slipadapt.kernels.layout import N_OUT, P_DURATION, P_GRAVITY, P_REST_LENGTH
 from slipadapt.kernels.learning import CACHE_ROWS, TASKS
 from slipadapt.model.grid import Grid
 from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL, Distance, Interpretation
@@ -24,17 +24,18 @@ FIELDS = ("end", "episodes", "alpha", "stiffness", "distance")
 def lane_episodes(alphas, ks, params):
     """Exact episodes through the lanes' state machine and batched stages, as exact_lane_task runs them."""
     p = params.as_array()
-    (E, X0, NW, H, FOOT, W, KS, K12, OUT, ERR), acc = xl.new_lanes()
+    (E, X0, H, FOOT, W, KS, OUT), acc = xl.new_lanes()
     n = len(alphas)
     assert n <= xl.LANES
     busy = np.zeros(xl.LANES, np.bool_)
     for j in range(n):
         xl.begin(E, X0, H, FOOT, W, KS, j, alphas[j], ks[j], p)
         busy[j] = E[j, xl.E_PHASE] != xl.PH_DONE
+    l0, g, t_end = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DURATION]
     while busy.any():
-        xl.evaluate(X0, H, FOOT, W, KS, acc, OUT, ERR, p[1], p[2])
+        xl.evaluate(X0, H, FOOT, W, KS, acc, OUT, l0, g)
         for j in np.flatnonzero(busy):
-            xl.resume(E, X0, NW, H, FOOT, W, KS, K12, OUT, ERR, j, p)
+            xl.resume(E, X0, H, FOOT, W, KS, OUT, j, l0, g, t_end)
             busy[j] = E[j, xl.E_PHASE] != xl.PH_DONE
     recs = np.empty((n, N_OUT))
     return [xl.finish(E, X0, H, FOOT, j, recs[j]) for j in range(n)], recs
