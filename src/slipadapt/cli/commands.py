@@ -11,7 +11,15 @@ from pathlib import Path
 
 import click
 
+from ..errors import InputError, SlipadaptError, quote
+from ..experiments.distributed import check_scheduler_address
+from ..model import limits
+from ..model.interpretation import DEFAULT
+from ..model.rules import all_rule_sets
 from .options import (
+    Choice,
+    Location,
+    Number,
     emit,
     grid_from,
     grid_options,
@@ -27,18 +35,66 @@ from .options import (
     study_options,
 )
 
+N_RULE_SETS = len(all_rule_sets())
+"""Rule sets of one parameter (§2.2: 800)."""
+SWEEP_CHUNK = 100
+"""Rule sets per kernel call of a sweep (:func:`~slipadapt.experiments.sweep.run_sweep`'s ``chunk_rules``)."""
+SEARCH_ROW = 800
+"""Most pairs of one search job made of several chunks (one angle rule's row, :mod:`slipadapt.experiments.search`)."""
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+
+def one_line(message: str, argv) -> str:
+    """``message`` as one printable line, each long argument in it quoted to about 80 characters."""
+    for arg in sorted({a for a in argv or () if isinstance(a, str) and len(a) > 80}, key=len, reverse=True):
+        message = message.replace(repr(arg), quote(repr(arg))).replace(arg, quote(arg))
+    return "".join(c if c.isprintable() else c.encode("unicode_escape", "backslashreplace").decode("ascii")
+                   for c in message)
+
+
+class Commands(click.Group):
+    """The ``slipadapt`` group: every error line it lets out is one line quoting little of the input."""
+
+    def main(self, args=None, *rest, **kw):
+        try:
+            return super().main(args, *rest, **kw)
+        except click.ClickException as e:
+            e.message = one_line(e.message, args)
+            if isinstance(e, click.BadParameter) and e.param_hint is not None:
+                e.param_hint = one_line(str(e.param_hint), args)
+            raise
+        except SlipadaptError as e:
+            e.args = (one_line(str(e), args),)
+            raise
+
+
+@click.group(cls=Commands, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="slipadapt")
 def cli() -> None:
     """slipadapt: a SLIP model that adapts attack angle and stiffness by trial and error."""
 
 
+ALPHA = Number(limits.ALPHA)
+STIFFNESS = Number(limits.STIFFNESS)
+
+
+def _plan_first(n_starts: int, params) -> None:
+    limits.check_first_episodes(n_starts, params.n_steps)
+
+
+def _plan_lifetimes(grid, params, interp, pairs: int, in_flight: int, kept: int, extra_bytes: float = 0.0) -> None:
+    """Refuse lifetimes of ``pairs`` rule pairs from every start of ``grid`` that are too big or start outside
+    the learning range (after the grid's first episodes)."""
+    limits.check_starts_in_learning_range((grid.alpha_min, grid.alpha_max), (interp.alpha_min, interp.alpha_max))
+    _plan_first(grid.size, params)
+    limits.check_lifetimes(pairs * grid.size, interp.max_episodes, params.n_steps, in_flight * grid.size,
+                           kept * grid.size, extra_bytes)
+
+
 @cli.command()
-@click.option("--alpha", type=float, required=True, help="Attack angle α, degrees from the ground.")
-@click.option("--stiffness", type=float, required=True, help="Leg stiffness k, N/m.")
+@click.option("--alpha", type=ALPHA, required=True, help=f"Attack angle α, degrees from the ground, {limits.ALPHA}.")
+@click.option("--stiffness", type=STIFFNESS, required=True, help=f"Leg stiffness k, N/m, {limits.STIFFNESS}.")
 @integrator_option
-@click.option("--trajectory", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("--trajectory", type=Location(dir_okay=False, path_type=Path),
               help="Write the time series (t, x, y, vx, vy, phase) to this .csv or .parquet file.")
 @model_options
 @json_option
@@ -46,7 +102,10 @@ def episode(alpha, stiffness, integrator, trajectory, as_json, **kw):
     """Run one episode (§2.1) and report how far and how long it went."""
     from ..study import jobs
 
-    res = jobs.episode(alpha, stiffness, params_from(kw), integrator, trajectory)
+    params = params_from(kw)
+    if trajectory is not None:
+        limits.check_trajectory(params.n_steps)
+    res = jobs.episode(alpha, stiffness, params, integrator, trajectory)
     text = (f"episode α = {res.alpha_deg:g}°, k = {res.stiffness:g} N/m ({res.integrator}): "
             f"{'stable' if res.stable else 'fell'} after {res.duration:.3f} s, "
             f"distance D = {res.distance:.4f} m, {res.stance_phases} stance phases, "
@@ -58,14 +117,16 @@ def episode(alpha, stiffness, integrator, trajectory, as_json, **kw):
 @integrator_option
 @grid_options
 @model_options
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", type=Location(file_okay=False, path_type=Path),
               help="Directory for baseline.parquet and baseline.png (Fig. 3).")
 @json_option
 def baseline(integrator, out, as_json, **kw):
     """Map the non-learning SLIP over the grid of starts (§3.1, Fig. 3)."""
     from ..study import jobs
 
-    bmap, seconds = jobs.baseline(grid_from(kw), params_from(kw), integrator, out)
+    grid, params = grid_from(kw), params_from(kw)
+    _plan_first(grid.size, params)
+    bmap, seconds = jobs.baseline(grid, params, integrator, out)
     text = (f"baseline ({bmap.integrator}): {bmap.stable_count} of {bmap.grid.size} starts stable "
             f"= {bmap.success_rate:.2f}% (paper §3.1: 60 of 1600 = 3.75%) in {seconds:.3f} s"
             + (f"\nwrote {out / 'baseline.parquet'} and {out / 'baseline.png'}" if out else ""))
@@ -73,8 +134,8 @@ def baseline(integrator, out, as_json, **kw):
 
 
 @cli.command()
-@click.option("--alpha", type=float, required=True, help="Start attack angle α, degrees.")
-@click.option("--stiffness", type=float, required=True, help="Start stiffness k, N/m.")
+@click.option("--alpha", type=ALPHA, required=True, help=f"Start attack angle α, degrees, {limits.ALPHA}.")
+@click.option("--stiffness", type=STIFFNESS, required=True, help=f"Start stiffness k, N/m, {limits.STIFFNESS}.")
 @rules_options
 @integrator_option
 @interpretation_options
@@ -86,6 +147,7 @@ def lifetime(alpha, stiffness, integrator, as_json, **kw):
 
     angle_rule, stiffness_rule, rule = learner_from(kw)
     interp, params = interpretation_from(kw), params_from(kw)
+    limits.check_lifetimes(1, interp.max_episodes, params.n_steps, 1)
     res = run_lifetime(alpha, stiffness, angle_rule, stiffness_rule, interp, params, integrator, rule)
     lines = [f"lifetime from α = {res.alpha0:g}°, k = {res.stiffness0:g} N/m ({res.integrator})"]
     if rule is not None:
@@ -107,15 +169,16 @@ def lifetime(alpha, stiffness, integrator, as_json, **kw):
 @rules_options
 @integrator_option
 @study_options
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", type=Location(file_okay=False, path_type=Path),
               help="Directory for the map of successful starts (PNG).")
 @json_option
 def success(integrator, out, as_json, **kw):
     """Success rate of one rule set, an angle/stiffness pair or a rule file over the grid (§2.2)."""
     from ..study import jobs
 
-    angle_rule, stiffness_rule, rule = learner_from(kw)
     grid, interp, params = study_from(kw)
+    _plan_lifetimes(grid, params, interp, pairs=1, in_flight=1, kept=1)
+    angle_rule, stiffness_rule, rule = learner_from(kw)
     smap, seconds = jobs.success(angle_rule, stiffness_rule, grid, interp, params, integrator, rule, out)
     summary = smap.summary()
     names = smap.rule or " + ".join(f"[{r}]" for r in (smap.angle_rule, smap.stiffness_rule) if r)
@@ -126,8 +189,8 @@ def success(integrator, out, as_json, **kw):
 
 
 @cli.command()
-@click.argument("parameter", type=click.Choice(["angle", "stiffness"]))
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+@click.argument("parameter", type=Choice(["angle", "stiffness"]))
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
               help="Result directory (resumed if it holds an unfinished sweep with the same settings).")
 @integrator_option
 @study_options
@@ -137,6 +200,7 @@ def sweep(parameter, out, integrator, as_json, **kw):
     from ..study import jobs
 
     grid, interp, params = study_from(kw)
+    _plan_lifetimes(grid, params, interp, N_RULE_SETS, SWEEP_CHUNK, N_RULE_SETS)
     result, base = jobs.sweep(parameter, out, grid, interp, params, integrator, progress=True)
     summary = result.summary(base.success_rate)
     lines = [f"{parameter} sweep ({result.integrator}): {len(result.rules)} rule sets × {grid.size} starts in "
@@ -148,7 +212,7 @@ def sweep(parameter, out, integrator, as_json, **kw):
 
 
 @cli.command()
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
               help="Result directory; the two sweeps go to OUT/sweep-angle and OUT/sweep-stiffness.")
 @integrator_option
 @study_options
@@ -158,6 +222,7 @@ def combine(out, integrator, as_json, **kw):
     from ..study import jobs
 
     grid, interp, params = study_from(kw)
+    _plan_lifetimes(grid, params, interp, 2 * N_RULE_SETS + 50, SWEEP_CHUNK, 2 * N_RULE_SETS)
     summary = jobs.combine(out, grid, interp, params, integrator, progress=True).summary()
     lines = []
     for source, title in (("paper", "the paper's top-5 lists"), ("ours", "our top-5 lists")):
@@ -171,9 +236,10 @@ def combine(out, integrator, as_json, **kw):
 
 
 @cli.command()
-@click.option("--full", type=click.IntRange(min=0), default=0, show_default=True,
-              help="Also run both 800-rule sweeps for the best N readings and check the paper's claims.")
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), help="Write calibrate.json here.")
+@click.option("--full", type=Number(limits.CALIBRATE_FULL), default=0, show_default=True,
+              help="Also run both 800-rule sweeps for the best N readings and check the paper's claims, "
+                   f"{limits.CALIBRATE_FULL}.")
+@click.option("--out", type=Location(file_okay=False, path_type=Path), help="Write calibrate.json here.")
 @integrator_option
 @model_options
 @json_option
@@ -183,6 +249,7 @@ def calibrate(full, out, integrator, as_json, **kw):
     from ..study import jobs
 
     params = params_from(kw)
+    _plan_calibrate(Grid(), params, integrator, full)
     scores = jobs.calibrate_readings(out, params, Grid(), integrator, full=full, progress=True)
     lines = ["mean |gap| (points) over Tables 1–3 and Fig. 7, best first:"]
     lines += [f"  {s.errors()['all']:6.2f}  T1 {s.errors()['table1']:5.2f}  T2 {s.errors()['table2']:5.2f}  "
@@ -190,8 +257,22 @@ def calibrate(full, out, integrator, as_json, **kw):
     emit(as_json, {"scores": [s.summary() for s in scores]}, "\n".join(lines))
 
 
+def _calibrate_pairs(integrator: str, full: int = 0) -> tuple[int, int]:
+    """(rule pairs, most pairs of one kernel call) of ``slipadapt calibrate``: 15 + Fig. 5B's per reading."""
+    from ..experiments.calibrate import candidates
+
+    n = len(candidates(integrator=integrator))
+    full = min(full, n)
+    return n * 16 + full * 2 * N_RULE_SETS, (N_RULE_SETS if full else 5)
+
+
+def _plan_calibrate(grid, params, integrator: str, full: int) -> None:
+    pairs, in_flight = _calibrate_pairs(integrator, full)
+    _plan_lifetimes(grid, params, DEFAULT, pairs, in_flight, kept=0)
+
+
 @cli.command()
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
               help="Directory for every result, the figures and report.md / report.html.")
 @click.option("--skip-calibrate", is_flag=True, help="Do not score the candidate readings (saves ~1 minute).")
 @click.option("--search", "with_search", is_flag=True,
@@ -205,6 +286,7 @@ def reproduce(out, skip_calibrate, with_search, integrator, as_json, **kw):
     from ..study.reproduce import reproduce as run
 
     grid, interp, params = study_from(kw)
+    _plan_reproduce(grid, interp, params, integrator, not skip_calibrate, with_search)
     timings = run(out, interp, params, grid, calibrate=not skip_calibrate, search=with_search, progress=True,
                   integrator=integrator)
     emit(as_json, {"out": str(out), "seconds": timings, "report": str(out / "report.md")},
@@ -212,8 +294,22 @@ def reproduce(out, skip_calibrate, with_search, integrator, as_json, **kw):
                    + [f"report: {out / 'report.md'} and {out / 'report.html'}"]))
 
 
+def _plan_reproduce(grid, interp, params, integrator: str, calibrate: bool, search: bool) -> None:
+    """Refuse a ``reproduce`` run too big: both sweeps, Table 3, Fig. 5, calibration, the search if asked."""
+    from ..experiments.landscape import LANDSCAPE_ANGLES
+
+    _plan_first(grid.size + LANDSCAPE_ANGLES, params)
+    pairs, in_flight = 2 * N_RULE_SETS + 50, SWEEP_CHUNK
+    if calibrate:
+        pairs += _calibrate_pairs(integrator)[0]
+    if search:
+        pairs, in_flight = pairs + limits.N_PAIRS, SEARCH_ROW
+    _plan_lifetimes(grid, params, interp, pairs, in_flight, kept=2 * N_RULE_SETS,
+                    extra_bytes=limits.N_PAIRS * 64 if search else 0.0)
+
+
 @cli.command()
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
               help="A directory written by `slipadapt reproduce`.")
 @json_option
 def report(out, as_json):
@@ -229,17 +325,40 @@ def search() -> None:
     """Searches beyond the paper."""
 
 
+def _scheduler(ctx, param, value):
+    """Click callback: refuse a ``--scheduler`` that is not an address, before anything runs."""
+    if value is None:
+        return None
+    try:
+        return check_scheduler_address(value)
+    except InputError as e:
+        raise click.BadParameter(str(e), ctx, param) from None
+
+
+def _plan_search(grid, interp, params, sample, chunk_pairs: int, workers) -> None:
+    """Refuse a combined search too big: ``sample`` (or all) pairs × the grid, chunks of ``chunk_pairs``."""
+    pairs = limits.N_PAIRS if sample is None else sample
+    in_flight = min(max(chunk_pairs, SEARCH_ROW), pairs)
+    # a job joins the chunks of one angle rule's row (up to 800 pairs) or is one chunk; the results
+    # of the top pairs are run again at the end
+    _plan_lifetimes(grid, params, interp, pairs + 100, in_flight, kept=100, extra_bytes=pairs * 64)
+    if workers is not None:
+        limits.check_workers(workers, in_flight * grid.size)
+
+
 @search.command()
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
               help="Result directory (resumed if it holds an unfinished search with the same settings).")
-@click.option("--sample", type=int, default=None,
-              help="Search a uniform random sample of N pairs instead of all 640,000.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the sample.")
-@click.option("--chunk-pairs", type=click.IntRange(min=1), default=200, show_default=True,
-              help="Pairs per chunk (the unit of resuming and of a Dask task).")
-@click.option("--workers", type=click.IntRange(min=1), default=None,
-              help="Run the chunks on a local Dask cluster of N worker processes.")
-@click.option("--scheduler", default=None, help="Run the chunks on an existing Dask cluster at tcp://HOST:PORT.")
+@click.option("--sample", type=Number(limits.SAMPLE), default=None,
+              help=f"Search a uniform random sample of N pairs instead of all 640,000, {limits.SAMPLE}.")
+@click.option("--seed", type=Number(limits.SEED), default=0, show_default=True,
+              help=f"Seed of the sample, {limits.SEED}.")
+@click.option("--chunk-pairs", type=Number(limits.CHUNK_PAIRS), default=200, show_default=True,
+              help=f"Pairs per chunk (the unit of resuming and of a Dask task), {limits.CHUNK_PAIRS}.")
+@click.option("--workers", type=Number(limits.WORKERS), default=None,
+              help=f"Run the chunks on a local Dask cluster of N worker processes, {limits.WORKERS}.")
+@click.option("--scheduler", default=None, callback=_scheduler,
+              help="Run the chunks on an existing Dask cluster at tcp://HOST:PORT.")
 @integrator_option
 @study_options
 @json_option
@@ -248,6 +367,7 @@ def combined(out, sample, seed, chunk_pairs, workers, scheduler, integrator, as_
     from ..study import jobs
 
     grid, interp, params = study_from(kw)
+    _plan_search(grid, interp, params, sample, chunk_pairs, workers)
     result = jobs.search_combined(out, grid, interp, params, integrator, sample, seed, chunk_pairs, workers,
                                   scheduler, progress=True)
     summary = result.summary(None if sample is not None else 100)

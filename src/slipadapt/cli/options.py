@@ -1,13 +1,83 @@
-"""Options shared by the commands, and their conversion into the library's value types."""
+"""Options shared by the commands, and their conversion into the library's value types.
+
+Every numeric option has the range of :mod:`slipadapt.model.limits` (listed in
+``docs/limits.md``), checked while the command line is parsed, before any work.
+"""
 
 from __future__ import annotations
+
+import os
+from pathlib import Path
 
 import click
 
 from ..errors import InputError
+from ..model import limits
 from ..model.grid import Grid
 from ..model.integrators import DEFAULT_INTEGRATOR, INTEGRATORS
 from ..model.params import SLIPParams
+
+
+class Number(click.ParamType):
+    """A number in ASCII digits (no nan, inf, ``_`` or other scripts' digits) within a :class:`limits.Range`."""
+
+    def __init__(self, rng: limits.Range):
+        self.rng = rng
+        self.name = "integer" if rng.integer else "number"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, str):
+            v = limits.parse_number(value, self.rng.integer)
+        elif isinstance(value, bool):
+            v = None
+        elif self.rng.integer:
+            v = value if isinstance(value, int) else None
+        else:
+            v = float(value) if isinstance(value, (int, float)) else None
+        if v is None:
+            kind = "an integer" if self.rng.integer else "a number"
+            self.fail(f"must be {kind} in ASCII digits, got {limits.shown(value)}", param, ctx)
+        if not self.rng.contains(v):
+            self.fail(self.rng.complaint(value), param, ctx)
+        return v
+
+
+class Choice(click.Choice):
+    """:class:`click.Choice` whose error line quotes at most about 80 characters of the value."""
+
+    def convert(self, value, param, ctx):
+        try:
+            return super().convert(value, param, ctx)
+        except click.BadParameter:
+            self.fail(f"{limits.shown(value)} is not one of {', '.join(map(str, self.choices))}", param, ctx)
+
+
+PATH_BYTES = 4096
+"""Longest path accepted, in bytes (Linux's PATH_MAX); each part may have 255 (NAME_MAX)."""
+
+
+class Location(click.Path):
+    """:class:`click.Path` that refuses paths no file system can hold (a NUL, an over-long name) and
+    paths that are not UTF-8 text, which the table writers (pyarrow) cannot open."""
+
+    def convert(self, value, param, ctx):
+        text = os.fspath(value)
+        try:
+            raw = text.encode("utf-8")
+        except UnicodeError:
+            self.fail(f"must be UTF-8 text, got {limits.shown(text)}", param, ctx)
+        if b"\0" in raw or not raw:
+            self.fail(f"must be a non-empty path without NUL characters, got {limits.shown(text)}", param, ctx)
+        if len(raw) > PATH_BYTES or any(len(part) > 255 for part in raw.split(b"/")):
+            self.fail(f"is longer than a path may be ({PATH_BYTES} bytes, 255 per name): "
+                      f"{limits.shown(text)}", param, ctx)
+        return super().convert(value, param, ctx)
+
+
+def out_option(required: bool = False, help: str = "", file_okay: bool = False):
+    """``--out DIR`` (or a file, with ``file_okay``): a :class:`Location`."""
+    return click.option("--out", type=Location(file_okay=file_okay, dir_okay=not file_okay, path_type=Path),
+                        required=required, help=help)
 
 
 def emit(as_json: bool, payload: dict, text: str) -> None:
@@ -21,16 +91,20 @@ def model_options(f):
     """Options for the SLIPParams constants (defaults: the paper's, §2.1)."""
     d = SLIPParams()
     opts = [
-        click.option("--mass", type=float, default=d.mass, show_default=True, help="Body mass m, kg."),
-        click.option("--rest-length", type=float, default=d.rest_length, show_default=True,
-                     help="Leg rest length l0, m."),
-        click.option("--gravity", type=float, default=d.gravity, show_default=True, help="g, m/s^2."),
-        click.option("--dt", type=float, default=d.dt, show_default=True, help="Euler time step, s."),
-        click.option("--duration", type=float, default=d.duration, show_default=True,
-                     help="Episode length counted as stable, s."),
-        click.option("--speed", "vx0", type=float, default=d.vx0, show_default=True,
-                     help="Start (apex) horizontal speed, m/s."),
-        click.option("--height", "y0", type=float, default=d.y0, show_default=True, help="Start (apex) height, m."),
+        click.option("--mass", type=Number(limits.MASS), default=d.mass, show_default=True,
+                     help=f"Body mass m, kg, {limits.MASS}."),
+        click.option("--rest-length", type=Number(limits.REST_LENGTH), default=d.rest_length, show_default=True,
+                     help=f"Leg rest length l0, m, {limits.REST_LENGTH}."),
+        click.option("--gravity", type=Number(limits.GRAVITY), default=d.gravity, show_default=True,
+                     help=f"g, m/s^2, {limits.GRAVITY}."),
+        click.option("--dt", type=Number(limits.DT), default=d.dt, show_default=True,
+                     help=f"Euler time step, s, {limits.DT}; duration / dt at most {limits.N_STEPS.hi:.0e}."),
+        click.option("--duration", type=Number(limits.DURATION), default=d.duration, show_default=True,
+                     help=f"Episode length counted as stable, s, {limits.DURATION}."),
+        click.option("--speed", "vx0", type=Number(limits.SPEED), default=d.vx0, show_default=True,
+                     help=f"Start (apex) horizontal speed, m/s, {limits.SPEED}."),
+        click.option("--height", "y0", type=Number(limits.HEIGHT), default=d.y0, show_default=True,
+                     help=f"Start (apex) height, m, {limits.HEIGHT}."),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -44,18 +118,20 @@ def params_from(kw: dict) -> SLIPParams:
 def grid_options(f):
     """Options for the grid of starts (defaults: the paper's 40 × 40, §2.2)."""
     d = Grid()
+    alpha, k, side = Number(limits.ALPHA), Number(limits.STIFFNESS), Number(limits.GRID_SIDE)
     opts = [
-        click.option("--alpha-min", type=float, default=d.alpha_min, show_default=True,
-                     help="Smallest attack angle, deg."),
-        click.option("--alpha-max", type=float, default=d.alpha_max, show_default=True,
-                     help="Largest attack angle, deg."),
-        click.option("--n-alpha", type=int, default=d.n_alpha, show_default=True, help="Number of attack angles."),
-        click.option("--stiffness-min", type=float, default=d.stiffness_min, show_default=True,
-                     help="Smallest stiffness, N/m."),
-        click.option("--stiffness-max", type=float, default=d.stiffness_max, show_default=True,
-                     help="Largest stiffness, N/m."),
-        click.option("--n-stiffness", type=int, default=d.n_stiffness, show_default=True,
-                     help="Number of stiffnesses."),
+        click.option("--alpha-min", type=alpha, default=d.alpha_min, show_default=True,
+                     help=f"Smallest attack angle, deg, {limits.ALPHA}."),
+        click.option("--alpha-max", type=alpha, default=d.alpha_max, show_default=True,
+                     help=f"Largest attack angle, deg, {limits.ALPHA}."),
+        click.option("--n-alpha", type=side, default=d.n_alpha, show_default=True,
+                     help=f"Number of attack angles, {limits.GRID_SIDE}."),
+        click.option("--stiffness-min", type=k, default=d.stiffness_min, show_default=True,
+                     help=f"Smallest stiffness, N/m, {limits.STIFFNESS}."),
+        click.option("--stiffness-max", type=k, default=d.stiffness_max, show_default=True,
+                     help=f"Largest stiffness, N/m, {limits.STIFFNESS}."),
+        click.option("--n-stiffness", type=side, default=d.n_stiffness, show_default=True,
+                     help=f"Number of stiffnesses, {limits.GRID_SIDE}."),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -68,6 +144,8 @@ def grid_from(kw: dict) -> Grid:
 
 
 _INTERP_DEST = {"alpha_min": "learn_alpha_min", "alpha_max": "learn_alpha_max"}
+_INTERP_RANGES = {"stiffness_factor": limits.STIFFNESS_FACTOR, "max_episodes": limits.MAX_EPISODES,
+                  "alpha_min": limits.ALPHA, "alpha_max": limits.ALPHA}
 
 
 def interpretation_options(f):
@@ -84,14 +162,16 @@ def interpretation_options(f):
         flag = "--" + dest.replace("_", "-")
         if isinstance(value, IntEnum):
             choices = [m.name.lower() for m in type(value)]
-            opts.append(click.option(flag, dest, type=click.Choice(choices), default=d[name], show_default=True,
+            opts.append(click.option(flag, dest, type=Choice(choices), default=d[name], show_default=True,
                                      help=(type(value).__doc__ or "").strip().splitlines()[0]))
         else:
-            opts.append(click.option(flag, dest, type=type(value), default=value, show_default=True,
-                                     help={"stiffness_factor": "Factor on stiffness amounts (footnote 1).",
-                                           "max_episodes": "Episodes in a lifetime (§2.1).",
-                                           "alpha_min": "Smallest allowed attack angle, deg (§2.2).",
-                                           "alpha_max": "Largest allowed attack angle, deg (§2.2)."}[name]))
+            rng = _INTERP_RANGES[name]
+            opts.append(click.option(flag, dest, type=Number(rng), default=value, show_default=True,
+                                     help={"stiffness_factor": "Factor on stiffness amounts (footnote 1)",
+                                           "max_episodes": "Episodes in a lifetime (§2.1)",
+                                           "alpha_min": "Smallest allowed attack angle, deg (§2.2)",
+                                           "alpha_max": "Largest allowed attack angle, deg (§2.2)"}[name]
+                                     + f", {rng}."))
     opts.append(click.option("--literal", is_flag=True,
                              help="Start from the straightforward reading instead of the calibrated default "
                                   "(options given explicitly still apply)."))

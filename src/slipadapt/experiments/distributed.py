@@ -15,9 +15,32 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from typing import Callable, Iterable, Iterator
 
-from ..errors import SlipadaptError
+from ..errors import InputError, SlipadaptError, quote
+
+CONNECT_TIMEOUT = "5s"
+"""How long to try to reach a scheduler before giving up (Dask's default is 30 s)."""
+
+SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+"""Dask's comm protocols a ``--scheduler`` address may name."""
+
+_ADDRESS = re.compile(
+    r"(?:(?P<scheme>[a-z]+)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]{0,251}[A-Za-z0-9])?)"
+    r":(?P<port>[0-9]{1,5})", re.ASCII)
+
+
+def check_scheduler_address(address: str) -> str:
+    """Return ``address`` if it has the form ``tcp://HOST:PORT`` (or tls, ws, wss, ucx; the scheme may be left
+    out), else raise :class:`InputError`. HOST is a name, an IPv4 address or a bracketed IPv6 address;
+    PORT is 1 to 65535. Nothing is contacted."""
+    m = _ADDRESS.fullmatch(address) if isinstance(address, str) else None
+    ok = m is not None and (m["scheme"] or "tcp") in SCHEMES and 1 <= int(m["port"]) <= 65535
+    if not ok:
+        shown = quote(repr(address) if isinstance(address, str) else str(address))
+        raise InputError(f"a scheduler address must look like tcp://HOST:PORT (port 1 to 65535), got {shown}")
+    return address
 
 
 def _run_chunk(fn: Callable, chunk, args: tuple) -> dict:
@@ -37,9 +60,11 @@ def _run_chunk(fn: Callable, chunk, args: tuple) -> dict:
 class DaskExecutor:
     """Runs ``fn(chunk, *args)`` for many chunks as Dask tasks.
 
-    Give ``scheduler`` (an address) to join an existing cluster, or
-    ``workers`` to start a local cluster of that many single-threaded worker
-    processes. Use as a context manager.
+    Give ``scheduler`` (an address, :func:`check_scheduler_address`) to join an
+    existing cluster, or ``workers`` to start a local cluster of that many
+    single-threaded worker processes. Use as a context manager. A scheduler
+    that cannot be reached within :data:`CONNECT_TIMEOUT` raises
+    :class:`~slipadapt.errors.InputError`.
     """
 
     def __init__(self, scheduler: str | None = None, workers: int | None = None,
@@ -50,10 +75,13 @@ class DaskExecutor:
             raise SlipadaptError("the Dask engine needs 'distributed': pip install 'slipadapt[dask]'") from None
         self.cluster = None
         if scheduler is not None:
+            check_scheduler_address(scheduler)
             try:
-                self.client = Client(scheduler, timeout="20s")
-            except OSError as e:
-                raise SlipadaptError(f"cannot reach the Dask scheduler at {scheduler}: {e}") from None
+                self.client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+            except (OSError, ValueError) as e:  # TimeoutError is an OSError
+                reason = quote(str(e).splitlines()[0] if str(e) else type(e).__name__)
+                raise InputError(f"cannot reach the Dask scheduler at {quote(scheduler)} within "
+                                 f"{CONNECT_TIMEOUT}: {reason}") from None
         else:
             self.cluster = LocalCluster(n_workers=workers or 1, threads_per_worker=threads_per_worker,
                                         processes=True, dashboard_address=None)

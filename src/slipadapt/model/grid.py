@@ -12,12 +12,18 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..errors import InputError
+from . import limits
 from .params import check_alpha, check_stiffness
 
 
 @dataclass(frozen=True)
 class Grid:
-    """A rectangular grid of attack angles (degrees) × stiffnesses (N/m), endpoints included."""
+    """A rectangular grid of attack angles (degrees) × stiffnesses (N/m), endpoints included.
+
+    Angles lie in :data:`~slipadapt.model.limits.ALPHA`, stiffnesses in
+    :data:`~slipadapt.model.limits.STIFFNESS`, and each side has 1 to 1000 values
+    (:data:`~slipadapt.model.limits.GRID_SIDE`).
+    """
 
     alpha_min: float = 20.0
     alpha_max: float = 90.0
@@ -32,8 +38,8 @@ class Grid:
         for name in ("n_alpha", "n_stiffness"):
             n = getattr(self, name)
             if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-                raise InputError(f"{name} must be a positive integer, got {n!r}")
-            object.__setattr__(self, name, int(n))
+                raise InputError(f"{name} must be a positive integer, got {limits.shown(n)}")
+            object.__setattr__(self, name, limits.GRID_SIDE.check(n, name))
         if a1 < a0 or k1 < k0:
             raise InputError("grid maxima must not be below the minima")
         object.__setattr__(self, "alpha_min", a0)

@@ -14,6 +14,7 @@ from enum import IntEnum
 import numpy as np
 
 from ..errors import InputError
+from . import limits
 
 
 class FirstDelta(IntEnum):
@@ -116,7 +117,10 @@ class Interpretation:
     Besides the nine enumerated choices, ``max_episodes`` is the lifetime length
     (§2.1, 100) and ``alpha_min``/``alpha_max`` the allowed attack-angle range in
     degrees (§2.2: "< 20°, > 90° … the learning process is terminated"). A
-    parameter that becomes non-finite also ends the lifetime as unsuitable.
+    parameter that becomes non-finite also ends the lifetime as unsuitable. Their
+    ranges are :data:`~slipadapt.model.limits.MAX_EPISODES`,
+    :data:`~slipadapt.model.limits.ALPHA` and
+    :data:`~slipadapt.model.limits.STIFFNESS_FACTOR`.
     """
 
     first_delta: FirstDelta = FirstDelta.ZERO
@@ -145,11 +149,13 @@ class Interpretation:
                     raise InputError(f"{f.name} must be one of {choices}; got {value!r}") from None
                 object.__setattr__(self, f.name, value)
         if not (isinstance(self.max_episodes, (int, np.integer)) and self.max_episodes >= 1):
-            raise InputError(f"max_episodes must be a positive integer, got {self.max_episodes!r}")
+            raise InputError(f"max_episodes must be a positive integer, got {limits.shown(self.max_episodes)}")
+        limits.MAX_EPISODES.check(self.max_episodes)
+        limits.ALPHA.check(self.alpha_min, "alpha_min")
+        limits.ALPHA.check(self.alpha_max, "alpha_max")
         if not (0.0 < self.alpha_min < self.alpha_max < 180.0):
             raise InputError("need 0 < alpha_min < alpha_max < 180 degrees")
-        if not (np.isfinite(self.stiffness_factor) and self.stiffness_factor > 0):
-            raise InputError("stiffness_factor must be a positive number")
+        limits.STIFFNESS_FACTOR.check(self.stiffness_factor)
 
     def replace(self, **changes) -> "Interpretation":
         """A copy with some fields changed (names or enum values accepted)."""

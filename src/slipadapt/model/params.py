@@ -13,16 +13,17 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 
 from ..errors import InputError
+from . import limits
 
 
 def check_finite(name: str, value: float) -> float:
     """Return ``value`` as a float, or raise :class:`InputError` if it is not a finite number."""
     try:
         v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{name} must be a number, got {limits.shown(value)}") from None
     if not math.isfinite(v):
-        raise InputError(f"{name} must be finite, got {value!r}")
+        raise InputError(f"{name} must be finite, got {limits.shown(value)}")
     return v
 
 
@@ -30,21 +31,24 @@ def check_positive(name: str, value: float) -> float:
     """Return ``value`` as a float, or raise :class:`InputError` unless it is finite and > 0."""
     v = check_finite(name, value)
     if v <= 0.0:
-        raise InputError(f"{name} must be positive, got {value!r}")
+        raise InputError(f"{name} must be positive, got {limits.shown(value)}")
     return v
 
 
 def check_alpha(alpha_deg: float) -> float:
-    """Validate an attack angle in degrees measured from the ground: 0° < α < 180°."""
-    a = check_finite("attack angle alpha (deg)", alpha_deg)
-    if not 0.0 < a < 180.0:
-        raise InputError(f"attack angle alpha must lie in (0, 180) degrees, got {alpha_deg!r}")
-    return a
+    """Validate an attack angle in degrees measured from the ground: 0° < α < 180° (:data:`limits.ALPHA`)."""
+    return limits.ALPHA.check(check_finite("attack angle alpha (deg)", alpha_deg))
 
 
 def check_stiffness(stiffness: float) -> float:
-    """Validate a leg stiffness in N/m: k > 0."""
-    return check_positive("stiffness k (N/m)", stiffness)
+    """Validate a leg stiffness in N/m: 0 < k ≤ 10^7 (:data:`limits.STIFFNESS`)."""
+    return limits.STIFFNESS.check(check_finite("stiffness k (N/m)", stiffness))
+
+
+_RANGES = {"mass": limits.MASS, "rest_length": limits.REST_LENGTH, "gravity": limits.GRAVITY_MODEL,
+           "dt": limits.DT, "duration": limits.DURATION, "x0": limits.START_X, "y0": limits.HEIGHT_MODEL,
+           "vx0": limits.SPEED_MODEL, "vy0": limits.VERTICAL_SPEED}
+"""The range of each constant (:mod:`slipadapt.model.limits`; the command line asks for g, vx0, y0 > 0)."""
 
 
 @dataclass(frozen=True)
@@ -88,8 +92,11 @@ class SLIPParams:
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         for name in ("gravity", "x0", "y0", "vx0", "vy0"):
             object.__setattr__(self, name, check_finite(name, getattr(self, name)))
+        for name, rng in _RANGES.items():
+            rng.check(getattr(self, name), name)
         if self.dt > self.duration:
             raise InputError(f"dt ({self.dt}) must not exceed duration ({self.duration})")
+        limits.n_steps(self.duration, self.dt)
 
     @property
     def n_steps(self) -> int:

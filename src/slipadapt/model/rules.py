@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from . import limits
 from .interpretation import AmountPairing
 
 AMOUNTS: tuple[float, ...] = tuple(round(float(v), 2) for v in np.linspace(0.01, 1.0, 10))
@@ -61,10 +62,13 @@ class RuleSet:
     r5: float
 
     def __post_init__(self) -> None:
+        # Any finite amount >= 0 is accepted here, not only limits.RULE_AMOUNT: the kernels are
+        # tested with amounts whose stiffness overflows (the lifetime ends as unsuitable); rule
+        # text from users is held to RULE_AMOUNT by parse().
         for name in ("r4", "r5"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
-                raise InputError(f"rule {name.upper()} must be a number, got {v!r}")
+                raise InputError(f"rule {name.upper()} must be a number, got {limits.shown(v)}")
             v = float(v)
             if not math.isfinite(v) or v < 0.0:
                 raise InputError(f"rule {name.upper()} must be a finite number >= 0, got {v!r}")
@@ -76,29 +80,31 @@ class RuleSet:
     def parse(cls, text: str) -> "RuleSet":
         """Parse the paper's notation, e.g. ``"Increase, Unfixed, Fixed, 0.67, 0.23"``.
 
-        Words are case-insensitive; brackets around the list are allowed.
-        Raises :class:`InputError` with the reason if the text is malformed.
+        Words are case-insensitive; brackets around the list are allowed. R4 and R5
+        are numbers in ASCII digits within :data:`~slipadapt.model.limits.RULE_AMOUNT`
+        (0 to 100; the paper's are 0.01 to 1.00). Raises :class:`InputError` with the
+        reason if the text is malformed, quoting at most about 80 characters of it.
         """
         if not isinstance(text, str):
-            raise InputError(f"a rule set must be text, got {text!r}")
+            raise InputError(f"a rule set must be text, got {limits.shown(text)}")
         body = text.strip().strip("[]()").strip()
         parts = [p.strip() for p in body.split(",")]
         if len(parts) != 5:
             raise InputError(
                 f"a rule set has 5 comma-separated rules like 'Increase, Unfixed, Fixed, 0.67, 0.23'; "
-                f"got {len(parts)} in {text!r}")
+                f"got {len(parts)} in {limits.shown(text)}")
         r1, r2, r3 = (p.capitalize() for p in parts[:3])
         if r1 not in _DIRECTIONS:
-            raise InputError(f"rule 1 must be Increase or Decrease, got {parts[0]!r}")
+            raise InputError(f"rule 1 must be Increase or Decrease, got {limits.shown(parts[0])}")
         for i, r in ((2, r2), (3, r3)):
             if r not in _KINDS:
-                raise InputError(f"rule {i} must be Fixed or Unfixed, got {parts[i - 1]!r}")
+                raise InputError(f"rule {i} must be Fixed or Unfixed, got {limits.shown(parts[i - 1])}")
         values = []
         for i, p in ((4, parts[3]), (5, parts[4])):
-            try:
-                values.append(float(p))
-            except ValueError:
-                raise InputError(f"rule {i} must be a number, got {p!r}") from None
+            v = limits.parse_number(p)
+            if v is None:
+                raise InputError(f"rule {i} must be a number in ASCII digits, got {limits.shown(p)}")
+            values.append(limits.RULE_AMOUNT.check(v, f"rule {i}"))
         return cls(r1 == "Increase", r2 == "Fixed", r3 == "Fixed", *values)
 
     def __str__(self) -> str:

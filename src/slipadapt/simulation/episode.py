@@ -24,6 +24,7 @@ from ..kernels.layout import (
     O_X,
     O_Y,
 )
+from ..model import limits
 from ..model.integrators import DEFAULT_INTEGRATOR, EULER, check_integrator
 from ..model.params import SLIPParams, check_alpha, check_stiffness
 from ..model.status import EpisodeEnd
@@ -45,12 +46,15 @@ def run_episode(alpha_deg: float, stiffness: float, params: SLIPParams | None = 
     """Simulate one episode at attack angle ``alpha_deg`` (°) and stiffness (N/m), §2.1.
 
     Raises :class:`~slipadapt.errors.InputError` for α outside (0°, 180°),
-    k ≤ 0, non-finite numbers or an unknown integrator.
+    k outside (0, 10^7] N/m, non-finite numbers, an unknown integrator, or a
+    ``trajectory`` too long to hold in memory (:func:`~slipadapt.model.limits.check_trajectory`).
     """
     alpha_deg = check_alpha(alpha_deg)
     stiffness = check_stiffness(stiffness)
     integrator = check_integrator(integrator)
     params = SLIPParams() if params is None else params
+    if trajectory:
+        limits.check_trajectory(params.n_steps)
     p = params.as_array()
     out = np.full(N_OUT, np.nan)
     traj = None
