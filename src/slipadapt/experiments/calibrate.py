@@ -174,9 +174,9 @@ def calibrate(interpretations: list[Interpretation], params: SLIPParams | None =
     first = matching_first(first, grid, params, integrator)
     params = first.params
     scores = [score(i, params, grid, first, first.integrator)
-              for i in tqdm(interpretations, desc="calibrate", unit="reading", disable=not progress)]
+              for i in tqdm(interpretations, desc="calibrate", unit="reading", disable=None if progress else True)]
     scores = sorted(scores, key=lambda s: s.errors()["all"])
-    for i in tqdm(range(min(full, len(scores))), desc="sweep checks", disable=not progress or full == 0):
+    for i in tqdm(range(min(full, len(scores))), desc="sweep checks", disable=None if progress and full else True):
         scores[i] = replace(scores[i], sweep=sweep_check(scores[i].interpretation, params, grid, first,
                                                          first.integrator))
     return scores

@@ -17,14 +17,27 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..model import limits
 from ..model.grid import Grid
 from ..model.integrators import DEFAULT_INTEGRATOR, check_integrator
 from ..model.interpretation import Interpretation
 from ..model.params import SLIPParams
 from ..model.rules import all_rule_sets, rules_array
 from ..results.chunkstore import ChunkStore
+from ..results.lock import locked
 from ..results.provenance import provenance
-from ..results.search import CHUNKS, FORMAT, N_PAIRS, N_RULES, TOP_OUTCOMES, SearchResult, save_search
+from ..results.search import (
+    CHUNK_DTYPES,
+    CHUNKS,
+    FORMAT,
+    N_PAIRS,
+    N_RULES,
+    TOP_OUTCOMES,
+    SearchResult,
+    load_search,
+    save_search,
+)
+from ..results.store import DamagedResult
 from ..simulation.engine import FirstEpisodes, RulePairs, check_reading, run_lifetimes
 
 CHUNK_ORDER_SEED = 20141
@@ -37,6 +50,7 @@ def pair_indices(sample: int | None, seed: int) -> np.ndarray:
         return np.arange(N_PAIRS, dtype=np.int64)
     if isinstance(sample, bool) or not isinstance(sample, (int, np.integer)) or not 1 <= sample <= N_PAIRS:
         raise InputError(f"--sample must be an integer from 1 to {N_PAIRS}, got {sample!r}")
+    limits.SEED.check(seed, "seed")
     rng = np.random.default_rng(seed)
     return np.sort(rng.choice(N_PAIRS, size=int(sample), replace=False)).astype(np.int64)
 
@@ -87,33 +101,53 @@ def run_search(out_dir: Path, interpretation: Interpretation | None = None, para
     if isinstance(chunk_pairs, bool) or not isinstance(chunk_pairs, int) or chunk_pairs < 1:
         raise InputError("chunk_pairs must be a positive integer")
     pairs = pair_indices(sample, seed)
+    limits.check_lifetimes(pairs.size * grid.size, interp.max_episodes, params.n_steps,
+                           min(max(chunk_pairs, N_RULES), pairs.size) * grid.size, TOP_OUTCOMES * grid.size,
+                           pairs.size * 64)
     out_dir = Path(out_dir)
-    store = ChunkStore(out_dir / CHUNKS, _manifest(pairs, sample, seed, chunk_pairs, interp, params, grid,
-                                                   integrator))
-    n_chunks = -(-pairs.size // chunk_pairs)
-    groups = _jobs([c for c in range(n_chunks) if not store.done(c)], pairs, chunk_pairs)
-    args = (interp.to_dict(), params.to_dict(), grid.to_dict(), integrator)
-    jobs = [(g[0], np.concatenate([pairs[c * chunk_pairs:(c + 1) * chunk_pairs] for c in g])) for g in groups]
-    members = {g[0]: g for g in groups}
-    t0 = time.perf_counter()
-    bar = tqdm(total=pairs.size, initial=pairs.size - sum(len(j) for _, j in jobs), unit="pair",
-               desc="combined search", disable=not progress, smoothing=0.05)
-    if executor is None:
-        finished = ((job, compute_chunk(chunk, *args)) for job, chunk in jobs)
-    else:
-        finished = executor.map_unordered(compute_chunk, jobs, args)
-    for job, columns in finished:
-        at = 0
-        for c in members[job]:
-            n = min(chunk_pairs, pairs.size - c * chunk_pairs)
-            store.write(c, {k: v[at:at + n] for k, v in columns.items()})
-            at += n
-        bar.update(at)
-    bar.close()
-    seconds = time.perf_counter() - t0
-    result = _assemble(store, n_chunks, pairs, grid, interp, params, seconds, integrator)
-    save_search(result, out_dir, n_results=None if sample is not None else 100)
-    return result
+    manifest = _manifest(pairs, sample, seed, chunk_pairs, interp, params, grid, integrator)
+    with locked(out_dir):
+        store = ChunkStore(out_dir / CHUNKS, manifest, columns=CHUNK_DTYPES,
+                           expected=lambda c: {"pair": pairs[c * chunk_pairs:(c + 1) * chunk_pairs]})
+        n_chunks = -(-pairs.size // chunk_pairs)
+        todo = store.verify(n_chunks)
+        if not todo:
+            stored = _finished(out_dir, store)
+            if stored is not None:
+                return stored
+        groups = _jobs(todo, pairs, chunk_pairs)
+        args = (interp.to_dict(), params.to_dict(), grid.to_dict(), integrator)
+        jobs = [(g[0], np.concatenate([pairs[c * chunk_pairs:(c + 1) * chunk_pairs] for c in g])) for g in groups]
+        members = {g[0]: g for g in groups}
+        t0 = time.perf_counter()
+        bar = tqdm(total=pairs.size, initial=pairs.size - sum(len(j) for _, j in jobs), unit="pair",
+                   desc="combined search", disable=None if progress else True, smoothing=0.05)
+        if executor is None:
+            finished = ((job, compute_chunk(chunk, *args)) for job, chunk in jobs)
+        else:
+            finished = executor.map_unordered(compute_chunk, jobs, args)
+        for job, columns in finished:
+            at = 0
+            for c in members[job]:
+                n = min(chunk_pairs, pairs.size - c * chunk_pairs)
+                store.write(c, {k: v[at:at + n] for k, v in columns.items()})
+                at += n
+            bar.update(at)
+        bar.close()
+        store.finish()
+        seconds = time.perf_counter() - t0
+        result = _assemble(store, n_chunks, pairs, grid, interp, params, seconds, integrator)
+        save_search(result, out_dir, n_results=None if sample is not None else 100)
+        return result
+
+
+def _finished(out_dir: Path, store: ChunkStore) -> SearchResult | None:
+    """The stored tables of a finished search of the same settings (returned without writing), or None."""
+    try:
+        result = load_search(out_dir)
+    except DamagedResult:
+        return None
+    return result if result.metadata.get("settings_sha256") == store.settings_sha256 else None
 
 
 def _jobs(todo: list[int], pairs: np.ndarray, chunk_pairs: int) -> list[list[int]]:
@@ -146,11 +180,12 @@ def _assemble(store, n_chunks, pairs, grid, interp, params, seconds, integrator)
     order = np.argsort(pair)
     pair, successes = pair[order], successes[order]
     if not np.array_equal(pair, pairs):
-        raise InputError(f"{store.root} does not hold the expected pairs; use another directory")
+        raise DamagedResult(f"{store.root} does not hold the expected pairs; use another directory")
     partial = SearchResult(pair, successes, int(pair.size), grid, interp, seconds, np.empty((0, grid.size)))
     top = partial.ranking()[:TOP_OUTCOMES]
     outcomes = run_lifetimes(pair_learner(pair[top]), FirstEpisodes.run(grid, params, integrator), interp)
     return SearchResult(pair, successes, int(pair.size), grid, interp, seconds, outcomes.end.astype(np.int8),
-                        provenance(params=params, grid=grid, interpretation=interp, integrator=integrator))
+                        provenance(params=params, grid=grid, interpretation=interp, integrator=integrator,
+                                   settings_sha256=store.settings_sha256))
 
 

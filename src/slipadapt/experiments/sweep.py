@@ -15,14 +15,17 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..model import limits
 from ..model.grid import Grid
 from ..model.integrators import DEFAULT_INTEGRATOR
 from ..model.interpretation import Interpretation
 from ..model.params import SLIPParams
 from ..model.rules import RuleSet, all_rule_sets, rules_array
 from ..results.chunkstore import ChunkStore
+from ..results.lock import locked
 from ..results.provenance import provenance
-from ..results.sweep import FORMAT, PARAMETERS, SweepResult, save_sweep
+from ..results.store import DamagedResult
+from ..results.sweep import CHUNK_DTYPES, FORMAT, PARAMETERS, SweepResult, load_sweep, save_sweep
 from ..simulation.engine import FirstEpisodes, RulePairs, check_reading, matching_first, run_lifetimes
 
 
@@ -57,32 +60,62 @@ def run_sweep(parameter: str, out_dir: Path, interpretation: Interpretation | No
     params = SLIPParams() if params is None else params
     grid = Grid() if grid is None else grid
     rules = all_rule_sets() if rules is None else list(rules)
+    limits.check_lifetimes(len(rules) * grid.size, interp.max_episodes, params.n_steps,
+                           min(chunk_rules, len(rules)) * grid.size, len(rules) * grid.size)
     first = matching_first(first, grid, params, integrator)
     integrator = first.integrator
     check_reading(interp, integrator)
     out_dir = Path(out_dir)
-    store = ChunkStore(out_dir / "chunks", _manifest(parameter, rules, interp, params, grid, chunk_rules,
-                                                     integrator))
-    n_chunks = -(-len(rules) // chunk_rules)
-    todo = [c for c in range(n_chunks) if not store.done(c)]
-    t0 = time.perf_counter()
-    for c in tqdm(todo, desc=f"sweep {parameter}", unit="chunk", disable=not progress,
-                  initial=n_chunks - len(todo), total=n_chunks):
-        lo, hi = c * chunk_rules, min((c + 1) * chunk_rules, len(rules))
-        outcomes = run_lifetimes(RulePairs.one_parameter(parameter, rules_array(rules[lo:hi])), first, interp)
-        n = (hi - lo) * grid.size
-        store.write(c, {
-            "rule_index": np.repeat(np.arange(lo, hi, dtype=np.int32), grid.size),
-            "start_index": np.tile(np.arange(grid.size, dtype=np.int32), hi - lo),
-            "end": outcomes.end.reshape(n).astype(np.int8),
-            "episodes": outcomes.episodes.reshape(n).astype(np.int16),
-            "alpha": outcomes.alpha.reshape(n),
-            "stiffness": outcomes.stiffness.reshape(n),
-        })
-    seconds = time.perf_counter() - t0
-    result = _assemble(parameter, rules, grid, interp, params, store, n_chunks, seconds, integrator)
-    save_sweep(result, out_dir, first.baseline().success_rate)
-    return result
+    manifest = _manifest(parameter, rules, interp, params, grid, chunk_rules, integrator)
+    with locked(out_dir):
+        store = ChunkStore(out_dir / "chunks", manifest, expected=_chunk_keys(len(rules), chunk_rules, grid.size),
+                           columns=CHUNK_DTYPES)
+        n_chunks = -(-len(rules) // chunk_rules)
+        todo = store.verify(n_chunks)
+        if not todo:
+            stored = _finished(out_dir, store)
+            if stored is not None:
+                return stored
+        t0 = time.perf_counter()
+        for c in tqdm(todo, desc=f"sweep {parameter}", unit="chunk", disable=None if progress else True,
+                      initial=n_chunks - len(todo), total=n_chunks):
+            lo, hi = c * chunk_rules, min((c + 1) * chunk_rules, len(rules))
+            outcomes = run_lifetimes(RulePairs.one_parameter(parameter, rules_array(rules[lo:hi])), first, interp)
+            n = (hi - lo) * grid.size
+            keys = store.expected(c)
+            store.write(c, {
+                "rule_index": keys["rule_index"], "start_index": keys["start_index"],
+                "end": outcomes.end.reshape(n).astype(np.int8),
+                "episodes": outcomes.episodes.reshape(n).astype(np.int16),
+                "alpha": outcomes.alpha.reshape(n),
+                "stiffness": outcomes.stiffness.reshape(n),
+            })
+        store.finish()
+        seconds = time.perf_counter() - t0
+        result = _assemble(parameter, rules, grid, interp, params, store, n_chunks, seconds, integrator)
+        save_sweep(result, out_dir, first.baseline().success_rate)
+        return result
+
+
+def _chunk_keys(n_rules: int, chunk_rules: int, n_starts: int):
+    """``keys(c)``: the rule and start indices chunk ``c`` holds, row by row."""
+    def keys(c: int) -> dict[str, np.ndarray]:
+        lo, hi = c * chunk_rules, min((c + 1) * chunk_rules, n_rules)
+        return {"rule_index": np.repeat(np.arange(lo, hi, dtype=np.int32), n_starts),
+                "start_index": np.tile(np.arange(n_starts, dtype=np.int32), hi - lo)}
+    return keys
+
+
+def _finished(out_dir: Path, store: ChunkStore) -> SweepResult | None:
+    """The stored tables of a finished sweep of the same settings, or None if they are missing or damaged.
+
+    A rerun of a finished sweep returns them without writing anything.
+    """
+    try:
+        result = load_sweep(out_dir)
+    except DamagedResult:
+        return None
+    return result if result.metadata.get("settings_sha256") == store.settings_sha256 else None
 
 
 def _assemble(parameter, rules, grid, interp, params, store, n_chunks, seconds, integrator) -> SweepResult:
@@ -98,5 +131,6 @@ def _assemble(parameter, rules, grid, interp, params, store, n_chunks, seconds, 
         alpha[idx], stiffness[idx] = cols["alpha"], cols["stiffness"]
     return SweepResult(parameter, rules, grid, end, episodes, alpha, stiffness, interp, params, seconds,
                        metadata=provenance(params=params, grid=grid, interpretation=interp,
-                                           integrator=integrator, parameter=parameter),
+                                           integrator=integrator, parameter=parameter,
+                                           settings_sha256=store.settings_sha256),
                        integrator=integrator)

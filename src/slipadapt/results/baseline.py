@@ -9,7 +9,7 @@ import numpy as np
 
 from ..model.grid import Grid
 from ..model.params import SLIPParams
-from .store import read_table, write_table
+from .store import loader, read_table, write_table
 
 
 @dataclass(frozen=True)
@@ -80,6 +80,7 @@ def save_baseline(bmap: BaselineMap, out_dir) -> Path:
     }, metadata=meta)
 
 
+@loader("baseline")
 def load_baseline(path) -> BaselineMap:
     """Read a map stored by :func:`save_baseline` (a directory or the table file itself)."""
     path = Path(path)

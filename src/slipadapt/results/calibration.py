@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-from .store import write_json
+from .store import loader, read_json, write_json
 
 CALIBRATE_FILE = "calibrate.json"
 
@@ -15,7 +14,8 @@ def save_calibration(scores: list[dict], out_dir: Path, metadata: dict) -> Path:
     return write_json(Path(out_dir) / CALIBRATE_FILE, {"scores": scores, "metadata": metadata})
 
 
+@loader("calibration")
 def load_calibration(out_dir: Path) -> list[dict] | None:
     """The score summaries stored in ``out_dir``, best first, or None if there are none."""
     path = Path(out_dir) / CALIBRATE_FILE
-    return json.loads(path.read_text())["scores"] if path.exists() else None
+    return read_json(path)["scores"] if path.exists() else None

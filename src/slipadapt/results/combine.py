@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -13,7 +12,7 @@ from ..model.interpretation import Interpretation
 from ..model.params import SLIPParams
 from ..model.rules import RuleSet
 from ..model.status import LifetimeEnd
-from .store import read_table, write_json, write_table
+from .store import loader, read_json, read_table, write_json, write_table
 
 COMBINE_TABLE = "combinations.parquet"
 COMBINE_MAPS = "combination_starts.parquet"
@@ -91,6 +90,7 @@ def save_combinations(result: CombineResult, out_dir: Path) -> None:
     write_json(out_dir / COMBINE_SUMMARY, dict(result.summary(), metadata=meta))
 
 
+@loader("combinations")
 def load_combinations(out_dir: Path) -> CombineResult:
     """Read what :func:`save_combinations` wrote."""
     out_dir = Path(out_dir)
@@ -101,7 +101,7 @@ def load_combinations(out_dir: Path) -> CombineResult:
               for src, a, s, ar, sr, k, v in zip(cols["source"], cols["angle_rank"], cols["stiffness_rank"],
                                                   cols["angle_rule"], cols["stiffness_rule"], cols["successes"],
                                                   cols["success_rate"])]
-    seconds = json.loads((out_dir / COMBINE_SUMMARY).read_text()).get("seconds", float("nan"))
+    seconds = read_json(out_dir / COMBINE_SUMMARY).get("seconds", float("nan"))
     return CombineResult(combos, maps["end"].reshape(len(combos), grid.size), grid,
                          Interpretation.from_dict(meta["interpretation"]), SLIPParams(**meta["params"]),
                          seconds, meta)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,7 +12,7 @@ from ..model.interpretation import Interpretation
 from ..model.rules import RuleSet
 from ..model.status import LifetimeEnd
 from .lifetime import LifetimeResult
-from .store import write_json
+from .store import loader, read_json, write_json
 
 FIG5_FILE = "fig5.json"
 
@@ -57,9 +56,10 @@ def save_fig5(f: Fig5, out_dir: Path, metadata: dict) -> None:
     })
 
 
+@loader("Fig. 5 result")
 def load_fig5(out_dir: Path) -> Fig5:
     """Read what :func:`save_fig5` stored."""
-    d = json.loads((Path(out_dir) / FIG5_FILE).read_text())
+    d = read_json(Path(out_dir) / FIG5_FILE)
     interp = Interpretation.from_dict(d["metadata"]["interpretation"])
     integrator = d["metadata"].get("integrator", EULER)
     rule = RuleSet.parse(d["rule"])

@@ -9,7 +9,6 @@ once every chunk is done, ``pairs.parquet``, ``top_starts.parquet`` and
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,7 +19,7 @@ from ..model.integrators import EULER
 from ..model.interpretation import Interpretation
 from ..model.rules import RuleSet, all_rule_sets
 from .chunkstore import MANIFEST
-from .store import read_table, write_json, write_table
+from .store import DamagedResult, check_rows, loader, read_json, read_table, write_json, write_table
 
 N_RULES = 800
 N_PAIRS = N_RULES * N_RULES
@@ -28,7 +27,10 @@ CHUNKS = "chunks"
 PAIR_TABLE = "pairs.parquet"
 TOP_STARTS = "top_starts.parquet"
 SUMMARY = "search.json"
-FORMAT = 1
+FORMAT = 2
+"""Version of the on-disk layout; part of the manifest (2: chunks carry checksums and settings)."""
+CHUNK_DTYPES = {"pair": np.int64, "successes": np.int32}
+"""Columns of a search's chunk files and their types."""
 TOP_OUTCOMES = 10
 """Pairs whose per-start outcomes are stored (the best ones)."""
 
@@ -123,14 +125,26 @@ def save_search(result: SearchResult, out_dir: Path, n_results: int | None) -> N
     write_json(out_dir / SUMMARY, dict(result.summary(n_results), metadata=meta))
 
 
+@loader("search")
 def load_search(out_dir: Path) -> SearchResult:
-    """Read a finished search written by :func:`save_search`."""
+    """Read a finished search written by :func:`save_search`, checked against its checksums and settings."""
     out_dir = Path(out_dir)
     cols, meta = read_table(out_dir / PAIR_TABLE)
     top, _ = read_table(out_dir / TOP_STARTS)
     grid = Grid(**meta["grid"])
-    summary = json.loads((out_dir / SUMMARY).read_text())
-    return SearchResult(cols["pair"], cols["successes"], int(cols["pair"].size), grid,
+    summary = read_json(out_dir / SUMMARY)
+    pair = cols["pair"]
+    if pair.dtype != np.int64 or pair.size != summary["pairs"] or (pair.size > 1 and (np.diff(pair) <= 0).any()) \
+            or (pair.size and not 0 <= pair[0] <= pair[-1] < N_PAIRS):
+        raise DamagedResult(f"{out_dir / PAIR_TABLE} does not hold {summary['pairs']} distinct pairs in order")
+    check_rows(out_dir / PAIR_TABLE, cols, {"pair": pair}, {"successes": cols["successes"].dtype})
+    if (cols["successes"] < 0).any() or (cols["successes"] > grid.size).any():
+        raise DamagedResult(f"{out_dir / PAIR_TABLE} holds success counts outside 0–{grid.size}")
+    n_top = min(TOP_OUTCOMES, pair.size)
+    check_rows(out_dir / TOP_STARTS, top, {
+        "rank": np.repeat(np.arange(1, n_top + 1, dtype=np.int32), grid.size),
+        "start_index": np.tile(np.arange(grid.size, dtype=np.int32), n_top)})
+    return SearchResult(pair, cols["successes"], int(pair.size), grid,
                         Interpretation.from_dict(meta["interpretation"]), summary["seconds"],
                         top["end"].reshape(-1, grid.size), meta)
 
@@ -143,6 +157,10 @@ def search_state(out_dir: Path) -> tuple[str, int, int]:
     manifest = out_dir / CHUNKS / MANIFEST
     if not manifest.exists():
         return "none", 0, 0
-    settings = json.loads(manifest.read_text())
+    settings = read_json(manifest)
+    try:
+        total = -(-int(settings["n_pairs"]) // int(settings["chunk_pairs"]))
+    except (KeyError, TypeError, ValueError, ZeroDivisionError):
+        raise DamagedResult(f"{manifest} is not a valid search manifest") from None
     done = len(list((out_dir / CHUNKS).glob("chunk-*.parquet")))
-    return "unfinished", done, -(-settings["n_pairs"] // settings["chunk_pairs"])
+    return "unfinished", done, total

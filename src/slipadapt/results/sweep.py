@@ -12,7 +12,6 @@ A sweep directory holds:
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,7 +23,7 @@ from ..model.interpretation import Interpretation
 from ..model.params import SLIPParams
 from ..model.rules import RuleSet
 from ..model.status import LifetimeEnd
-from .store import read_table, write_json, write_table
+from .store import check_rows, loader, read_json, read_table, write_json, write_table
 from .success import SuccessMap
 
 PARAMETERS = ("angle", "stiffness")
@@ -32,10 +31,12 @@ PARAMETERS = ("angle", "stiffness")
 RULE_TABLE = "rule_sets.parquet"
 START_TABLE = "starts.parquet"
 SUMMARY = "sweep.json"
-FORMAT = 1
-"""Version of the on-disk layout; part of the manifest."""
-CHUNK_COLUMNS = ("rule_index", "start_index", "end", "episodes", "alpha", "stiffness")
-"""Columns of a sweep's chunk files (``starts.parquet`` without ``success``)."""
+FORMAT = 2
+"""Version of the on-disk layout; part of the manifest (2: chunks carry checksums and settings)."""
+CHUNK_DTYPES = {"rule_index": np.int32, "start_index": np.int32, "end": np.int8, "episodes": np.int16,
+                "alpha": np.float64, "stiffness": np.float64}
+"""Columns of a sweep's chunk files (``starts.parquet`` without ``success``) and their types."""
+CHUNK_COLUMNS = tuple(CHUNK_DTYPES)
 
 
 @dataclass(frozen=True)
@@ -132,14 +133,26 @@ def save_sweep(result: SweepResult, out_dir: Path, baseline_rate: float) -> None
     write_json(out_dir / SUMMARY, dict(result.summary(baseline_rate), metadata=result.metadata))
 
 
+@loader("sweep")
 def load_sweep(out_dir: Path) -> SweepResult:
-    """Read a sweep written by :func:`save_sweep` (figures and reports use this)."""
+    """Read a sweep written by :func:`save_sweep` (figures and reports use this).
+
+    Its tables are checked against their checksums and against each other
+    (one row per rule set, one per rule set and start, in order);
+    :class:`~slipadapt.results.store.DamagedResult` if they do not match.
+    """
     out_dir = Path(out_dir)
     rule_cols, meta = read_table(out_dir / RULE_TABLE)
     cols, _ = read_table(out_dir / START_TABLE)
     grid = Grid(**meta["grid"])
-    shape = (len(rule_cols["rule"]), grid.size)
-    seconds = json.loads((out_dir / SUMMARY).read_text()).get("seconds", float("nan"))
+    n_rules = len(meta["rules"])
+    check_rows(out_dir / RULE_TABLE, rule_cols, {"rule_index": np.arange(n_rules, dtype=np.int32)})
+    check_rows(out_dir / START_TABLE, cols, {
+        "rule_index": np.repeat(np.arange(n_rules, dtype=np.int32), grid.size),
+        "start_index": np.tile(np.arange(grid.size, dtype=np.int32), n_rules)},
+        {"end": np.int8, "episodes": np.int16, "alpha": np.float64, "stiffness": np.float64})
+    shape = (n_rules, grid.size)
+    seconds = read_json(out_dir / SUMMARY).get("seconds", float("nan"))
     return SweepResult(
         parameter=meta["parameter"], rules=[RuleSet.parse(r) for r in meta["rules"]], grid=grid,
         end=cols["end"].reshape(shape), episodes=cols["episodes"].reshape(shape),
