@@ -58,15 +58,21 @@ def plot_baseline(bmap, ax=None):
 
 
 def save_figure(ax, path) -> None:
-    """Write the figure of ``ax`` to ``path`` atomically and close it."""
+    """Write the figure of ``ax`` to ``path`` atomically (not if the file already holds it) and close it."""
+    import io
+
     import matplotlib.pyplot as plt
 
-    from ..results.store import atomic_write
+    from ..results.store import write_bytes
 
     fig = ax.figure
     fmt = str(path).rsplit(".", 1)[-1]
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=130, format=fmt))
-    plt.close(fig)
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, dpi=130, format=fmt)
+    finally:
+        plt.close(fig)
+    write_bytes(path, buf.getvalue())
 
 
 COLUMN_LABELS = ("I,F,F", "I,F,U", "I,U,F", "I,U,U", "D,F,F", "D,F,U", "D,U,F", "D,U,U")

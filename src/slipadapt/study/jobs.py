@@ -26,6 +26,7 @@ from ..results.baseline import BaselineMap, save_baseline
 from ..results.calibration import save_calibration
 from ..results.combine import CombineResult, save_combinations
 from ..results.episode import EpisodeResult, save_trajectory
+from ..results.lock import locked
 from ..results.provenance import provenance
 from ..results.store import check_table_path
 from ..results.study_dir import COMBINE_DIR, SWEEP_DIRS
@@ -63,8 +64,9 @@ def baseline(grid: Grid, params: SLIPParams, integrator: str = DEFAULT_INTEGRATO
     if out is not None:
         from .figures import plot_baseline
 
-        save_baseline(bmap, out)
-        _save(plot_baseline(bmap), Path(out) / "baseline.png")
+        with locked(out):
+            save_baseline(bmap, out)
+            _save(plot_baseline(bmap), Path(out) / "baseline.png")
     return bmap, seconds
 
 
@@ -80,7 +82,8 @@ def success(angle_rule: RuleSet | None, stiffness_rule: RuleSet | None, grid: Gr
     if out is not None:
         from .figures import plot_learning_map
 
-        _save(plot_learning_map(smap, first.baseline().distance), Path(out) / "success_map.png")
+        with locked(out):
+            _save(plot_learning_map(smap, first.baseline().distance), Path(out) / "success_map.png")
     return smap, seconds
 
 
@@ -91,14 +94,15 @@ def sweep(parameter: str, out: Path, grid: Grid, interpretation: Interpretation,
 
     first = FirstEpisodes.run(grid, params, integrator)
     base = first.baseline()
-    result = run_sweep(parameter, out, interpretation, params, grid, progress=progress, integrator=integrator,
-                       first=first)
-    published = paper.TABLE1 if parameter == "angle" else paper.TABLE2
-    fig = "fig4" if parameter == "angle" else "fig6"
-    _save(plot_rule_sweep(result, base.success_rate, paper_top=[r for r, _ in published]),
-          Path(out) / f"{fig}a_{parameter}_sweep.png")
-    _save(plot_learning_map(result.success_map(int(result.ranking()[0])), base.distance),
-          Path(out) / f"{fig}b_{parameter}_map.png")
+    with locked(out):
+        result = run_sweep(parameter, out, interpretation, params, grid, progress=progress,
+                           integrator=integrator, first=first)
+        published = paper.TABLE1 if parameter == "angle" else paper.TABLE2
+        fig = "fig4" if parameter == "angle" else "fig6"
+        _save(plot_rule_sweep(result, base.success_rate, paper_top=[r for r, _ in published]),
+              Path(out) / f"{fig}a_{parameter}_sweep.png")
+        _save(plot_learning_map(result.success_map(int(result.ranking()[0])), base.distance),
+              Path(out) / f"{fig}b_{parameter}_map.png")
     return result, base
 
 
@@ -108,14 +112,15 @@ def combine(out: Path, grid: Grid, interpretation: Interpretation, params: SLIPP
     from .figures import plot_combination
 
     first = FirstEpisodes.run(grid, params, integrator)
-    sweeps = {p: run_sweep(p, Path(out) / d, interpretation, params, grid, progress=progress,
-                           integrator=integrator, first=first) for p, d in SWEEP_DIRS.items()}
-    result = combine_from_sweeps(sweeps["angle"], sweeps["stiffness"], first)
-    save_combinations(result, Path(out) / COMBINE_DIR)
-    distance = first.baseline().distance
-    for source in ("ours", "paper"):
-        _save(plot_combination(result, result.best_pair(source), distance),
-              Path(out) / COMBINE_DIR / f"fig7_{source}.png")
+    with locked(out):
+        sweeps = {p: run_sweep(p, Path(out) / d, interpretation, params, grid, progress=progress,
+                               integrator=integrator, first=first) for p, d in SWEEP_DIRS.items()}
+        result = combine_from_sweeps(sweeps["angle"], sweeps["stiffness"], first)
+        save_combinations(result, Path(out) / COMBINE_DIR)
+        distance = first.baseline().distance
+        for source in ("ours", "paper"):
+            _save(plot_combination(result, result.best_pair(source), distance),
+                  Path(out) / COMBINE_DIR / f"fig7_{source}.png")
     return result
 
 
@@ -126,8 +131,9 @@ def calibrate_readings(out: Path | None, params: SLIPParams, grid: Grid, integra
     scores = calibrate(candidates(integrator=integrator), params, grid, progress=progress, full=full,
                        integrator=integrator, first=first)
     if out is not None:
-        save_calibration([s.summary() for s in scores], out,
-                         provenance(params=params, grid=grid, integrator=integrator))
+        with locked(out):
+            save_calibration([s.summary() for s in scores], out,
+                             provenance(params=params, grid=grid, integrator=integrator))
     return scores
 
 
@@ -162,4 +168,5 @@ def report(out: Path) -> tuple[Path, Path]:
     if missing:
         raise InputError(f"{str(out)[:80]} is not a finished `slipadapt reproduce` directory "
                          f"(missing: {', '.join(missing)})")
-    return write_report(out)
+    with locked(out):
+        return write_report(out)

@@ -6,7 +6,6 @@ kernel or reruns a simulation.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +18,7 @@ from ..results.calibration import load_calibration
 from ..results.combine import load_combinations
 from ..results.fig5 import load_fig5
 from ..results.search import N_PAIRS, load_search, search_state
-from ..results.store import atomic_write
+from ..results.store import read_json, write_bytes
 from ..results.study_dir import (
     BASELINE_DIR,
     CALIBRATE_DIR,
@@ -97,7 +96,7 @@ def build_report(out_dir: Path) -> list:
     sweeps = {p: load_sweep(out / d) for p, d in SWEEP_DIRS.items()}
     comb = load_combinations(out / COMBINE_DIR)
     f5 = load_fig5(out / FIG5_DIR)
-    timings = json.loads((out / TIMINGS).read_text()) if (out / TIMINGS).exists() else {}
+    timings = read_json(out / TIMINGS) if (out / TIMINGS).exists() else {}
     calibration = load_calibration(out / CALIBRATE_DIR)
     figs = _figures(out, base, sweeps, comb, f5)
     interp = sweeps["angle"].interpretation
@@ -345,6 +344,6 @@ def write_report(out_dir: Path) -> tuple[Path, Path]:
     out = Path(out_dir)
     blocks = build_report(out)
     md, page = out / "report.md", out / "report.html"
-    atomic_write(md, lambda tmp: tmp.write_text(to_markdown(blocks)))
-    atomic_write(page, lambda tmp: tmp.write_text(to_html(blocks, "slipadapt reproduction report")))
+    write_bytes(md, to_markdown(blocks).encode())
+    write_bytes(page, to_html(blocks, "slipadapt reproduction report").encode())
     return md, page

@@ -23,6 +23,7 @@ from ..model.params import SLIPParams
 from ..results.baseline import save_baseline
 from ..results.combine import save_combinations
 from ..results.fig5 import save_fig5
+from ..results.lock import locked
 from ..results.provenance import provenance
 from ..results.store import write_json
 from ..results.study_dir import BASELINE_DIR, CALIBRATE_DIR, COMBINE_DIR, FIG5_DIR, SEARCH_DIR, SWEEP_DIRS, TIMINGS
@@ -43,12 +44,19 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
 
     Returns the seconds each part took (also stored in ``timings.json``).
     """
-    from .report import write_report
 
     interp = Interpretation() if interpretation is None else interpretation
     params = SLIPParams() if params is None else params
     grid = Grid() if grid is None else grid
     out_dir = Path(out_dir)
+    with locked(out_dir):
+        return _reproduce(out_dir, interp, params, grid, calibrate, search, progress, integrator)
+
+
+def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: Grid, calibrate: bool,
+               search: bool, progress: bool, integrator: str) -> dict:
+    from .report import write_report
+
     timings: dict[str, float] = {}
 
     def timed(name, fn):
