@@ -100,3 +100,22 @@ def test_sigkill_at_any_moment_loses_duplicates_and_changes_nothing(tmp_path):
     for x, y in ((a.end, b.end), (a.episodes, b.episodes), (a.alpha, b.alpha), (a.stiffness, b.stiffness)):
         np.testing.assert_array_equal(x, y)
     assert not list(out.rglob("*.damaged"))
+
+
+def test_ctrl_c_is_one_line_and_exit_130_and_the_run_resumes(tmp_path):
+    args = ["sweep", "stiffness", "--n-alpha", "10", "--n-stiffness", "10", "--out", str(tmp_path / "s")]
+    p = start(*args)
+    chunks = tmp_path / "s" / "chunks"
+    for _ in range(600):  # interrupt once the first chunk is on disk
+        if p.poll() is not None or list(chunks.glob("chunk-*.parquet")):
+            break
+        time.sleep(0.05)
+    if p.poll() is not None:
+        pytest.skip("the sweep finished before it could be interrupted")
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert err.splitlines() == ["slipadapt: interrupted; finished chunks are kept, run the same command to resume"]
+    r = subprocess.run([SCRIPT, *args], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert len(load_sweep(tmp_path / "s").rules) == 800

@@ -7,6 +7,7 @@ default and JSON with sorted keys with ``--json``.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -54,9 +55,14 @@ def one_line(message: str, argv) -> str:
 class Commands(click.Group):
     """The ``slipadapt`` group: every error line it lets out is one line quoting little of the input."""
 
-    def main(self, args=None, *rest, **kw):
+    def main(self, args=None, prog_name=None, standalone_mode=True, **extra):
+        if standalone_mode:
+            return super().main(args, prog_name, standalone_mode, **extra)
+        # Not click's own main: on Ctrl-C it prints an empty line before the caller's one-line message.
+        args = sys.argv[1:] if args is None else list(args)
         try:
-            return super().main(args, *rest, **kw)
+            with self.make_context(prog_name or "slipadapt", args, **extra) as ctx:
+                return self.invoke(ctx)
         except click.ClickException as e:
             e.message = one_line(e.message, args)
             if isinstance(e, click.BadParameter) and e.param_hint is not None:

@@ -78,7 +78,8 @@ class DaskExecutor:
             check_scheduler_address(scheduler)
             try:
                 self.client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-            except (OSError, ValueError) as e:  # TimeoutError is an OSError
+            except Exception as e:  # noqa: BLE001 - whatever answers there (TimeoutError, or garbage that
+                # fails to deserialise, even as a MemoryError) is not a scheduler we can use
                 reason = quote(str(e).splitlines()[0] if str(e) else type(e).__name__)
                 raise InputError(f"cannot reach the Dask scheduler at {quote(scheduler)} within "
                                  f"{CONNECT_TIMEOUT}: {reason}") from None
