@@ -119,3 +119,17 @@ def test_ctrl_c_is_one_line_and_exit_130_and_the_run_resumes(tmp_path):
     r = subprocess.run([SCRIPT, *args], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert len(load_sweep(tmp_path / "s").rules) == 800
+
+
+def test_console_script_ignores_a_late_ctrl_c_once_its_work_is_done(monkeypatch):
+    """Without this, a Ctrl-C during interpreter shutdown kills the finished run with status -2 and no line."""
+    from slipadapt.cli import main
+
+    monkeypatch.setattr(sys, "argv", ["slipadapt", "--version"])
+    before = signal.getsignal(signal.SIGINT)
+    try:
+        with pytest.raises(SystemExit):
+            main()
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, before)

@@ -13,6 +13,7 @@ computed again, say) are printed as one ``slipadapt: warning:`` line each.
 
 from __future__ import annotations
 
+import signal
 import sys
 import warnings
 
@@ -64,3 +65,7 @@ def main(argv: list[str] | None = None) -> None:
         _fail(f"input/output error{where}: {e.strerror or quote(str(e))}")
     finally:
         warnings.showwarning = previous
+        if argv is None:
+            # The console script's work is done (or has failed cleanly); a Ctrl-C arriving while the
+            # interpreter shuts down would otherwise kill it with no message and status -2.
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
