@@ -57,7 +57,13 @@ def _open_locked(path: Path) -> int | None:
                     return None
             else:
                 raise StorageError(f"cannot create {quote_path(str(path))}: {e.strerror}") from None
-        if fcntl is None:  # pragma: no cover
+        if fcntl is None:  # pragma: no cover - not POSIX (Windows): say so rather than pretend
+            import warnings
+
+            from ..errors import SlipadaptWarning
+
+            warnings.warn(f"{quote_path(str(path.parent))} is not locked: this platform has no fcntl.flock, so "
+                          "make sure no other run writes into it", SlipadaptWarning, stacklevel=4)
             return fd
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
