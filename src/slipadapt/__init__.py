@@ -42,6 +42,8 @@ _EXPORTS: dict[str, str] = {
     "baseline_map": "experiments.baseline", "success_map": "experiments.success", "run_sweep": "experiments.sweep",
     "run_combinations": "experiments.combine", "run_search": "experiments.search",
     "calibrate": "experiments.calibrate", "fig5": "experiments.landscape",
+    "run_robustness": "experiments.robustness", "Condition": "model.conditions", "CONDITIONS": "model.conditions",
+    "load_robustness": "results.robustness",
     # the study
     "reproduce": "study.reproduce", "write_report": "study.report",
     "plot_baseline": "study.figures", "plot_rule_sweep": "study.figures", "plot_learning_map": "study.figures",

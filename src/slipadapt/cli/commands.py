@@ -241,6 +241,57 @@ def combine(out, integrator, as_json, **kw):
     emit(as_json, summary, "\n".join(lines))
 
 
+def _conditions(ctx, param, value):
+    from ..model.conditions import parse_conditions
+
+    try:
+        return parse_conditions(value)
+    except InputError as e:
+        raise click.BadParameter(str(e)) from None
+
+
+def _readings(ctx, param, value):
+    from ..model.conditions import parse_readings
+
+    try:
+        return parse_readings(value)
+    except InputError as e:
+        raise click.BadParameter(str(e)) from None
+
+
+@cli.command()
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
+              help="Result directory (READING/CONDITION/ per run; resumed if it holds an unfinished study).")
+@click.option("--conditions", default="paper,euler-0.5ms,euler-0.1ms,exact", show_default=True,
+              callback=_conditions, help="Comma-separated conditions (docs/robustness.md).")
+@click.option("--readings", default="default,literal", show_default=True, callback=_readings,
+              help="Comma-separated readings of the open choices: default, literal.")
+@grid_options
+@json_option
+def robustness(out, conditions, readings, as_json, **kw):
+    """Rerun the core of the study under other integrators and readings, and check the paper's claims."""
+    from ..experiments.robustness import run_robustness
+    from ..model.conditions import READINGS
+
+    grid = grid_from(kw)
+    for reading in readings:
+        for cond in conditions:
+            _plan_lifetimes(grid, cond.params(), READINGS[reading], 2 * N_RULE_SETS + 50, SWEEP_CHUNK,
+                            2 * N_RULE_SETS)
+    result = run_robustness(out, conditions, readings, grid, progress=True)
+    payload = {"conditions": result["conditions"], "verdict": result["verdict"]["text"],
+               "convergence": result["convergence"]}
+    lines = [f"{'reading/condition':<24} {'baseline':>9} {'best angle':>11} {'best stiffness':>15} "
+             f"{'Fig. 7':>7} {'ρ angle':>8} {'ρ stiff.':>8}"]
+    for c in result["conditions"]:
+        rho = [("—" if c[k] is None else f"{c[k]:.3f}") for k in ("spearman_angle", "spearman_stiffness")]
+        lines.append(f"{c['reading'] + '/' + c['name']:<24} {c['baseline_stable']:>9} "
+                     f"{c['top_angle'][0]['success_rate']:>10.2f}% {c['top_stiffness'][0]['success_rate']:>14.2f}% "
+                     f"{c['fig7_success_rate']:>6.2f}% {rho[0]:>8} {rho[1]:>8}")
+    lines += ["", result["verdict"]["text"], f"wrote {out}"]
+    emit(as_json, payload, "\n".join(lines))
+
+
 @cli.command()
 @click.option("--full", type=Number(limits.CALIBRATE_FULL), default=0, show_default=True,
               help="Also run both 800-rule sweeps for the best N readings and check the paper's claims, "
