@@ -11,8 +11,8 @@ Every Parquet table carries, besides its provenance, an integrity record
 (``slipadapt_integrity`` in the schema metadata: row count, column types and
 a SHA-256 of the column data, :func:`content_digest`); :func:`read_table`
 checks it, so a table damaged on disk raises :class:`DamagedResult` instead
-of being used. A table or JSON file whose content would not change (only the
-provenance's ``created_utc`` differs) is not rewritten.
+of being used. A table or JSON file whose content would not change (only
+``created_utc`` or the ``seconds`` a computation took differ) is not rewritten.
 """
 
 from __future__ import annotations
@@ -31,8 +31,9 @@ from ..errors import InputError, SlipadaptError, quote, quote_path
 TABLE_SUFFIXES = (".csv", ".parquet")
 INTEGRITY_KEY = b"slipadapt_integrity"
 """Schema metadata key of a Parquet table's integrity record."""
-VOLATILE_KEYS = ("created_utc",)
-"""Provenance keys that differ between two runs making the same result."""
+VOLATILE_KEYS = ("created_utc", "seconds")
+"""Keys that differ between two runs making the same result: when it was made and how long that took.
+A file that differs from the one on disk only there is not rewritten (it keeps the first run's)."""
 TEMP_SUFFIX = ".tmp"
 
 
