@@ -153,3 +153,12 @@ def test_cli_json(tmp_path):
     d = json.loads(r.stdout)
     assert [c["reading"] for c in d["conditions"]] == ["literal"] and isinstance(d["verdict"], str)
     assert [row["dt"] for row in d["convergence"]] == [0.001, 0.0005, 0.00025, 0.0001]
+
+
+def test_cli_draws_exact_beside_euler(tmp_path):
+    r = subprocess.run([SCRIPT, "robustness", "--out", str(tmp_path / "r"), "--conditions", "paper,exact",
+                        "--readings", "default", "--n-alpha", "2", "--n-stiffness", "2"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "r" / "maps_default.png").read_bytes()[:4] == b"\x89PNG"
+    assert "default/exact" in r.stdout and ("Held under every condition" in r.stdout or "Failed:" in r.stdout)

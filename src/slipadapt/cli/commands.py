@@ -270,15 +270,15 @@ def _readings(ctx, param, value):
 @json_option
 def robustness(out, conditions, readings, as_json, **kw):
     """Rerun the core of the study under other integrators and readings, and check the paper's claims."""
-    from ..experiments.robustness import run_robustness
     from ..model.conditions import READINGS
+    from ..study import jobs
 
     grid = grid_from(kw)
     for reading in readings:
         for cond in conditions:
             _plan_lifetimes(grid, cond.params(), READINGS[reading], 2 * N_RULE_SETS + 50, SWEEP_CHUNK,
                             2 * N_RULE_SETS)
-    result = run_robustness(out, conditions, readings, grid, progress=True)
+    result = jobs.robustness(out, conditions, readings, grid, progress=True)
     payload = {"conditions": result["conditions"], "verdict": result["verdict"]["text"],
                "convergence": result["convergence"]}
     lines = [f"{'reading/condition':<24} {'baseline':>9} {'best angle':>11} {'best stiffness':>15} "

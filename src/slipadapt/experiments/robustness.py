@@ -21,11 +21,12 @@ from ..model.conditions import CONDITIONS, READINGS, Condition
 from ..model.grid import Grid
 from ..model.integrators import EXACT
 from ..model.params import SLIPParams
+from ..results.baseline import save_baseline
 from ..results.combine import CombineResult, save_combinations
 from ..results.lock import locked
 from ..results.provenance import provenance
 from ..results.robustness import condition_dir, load_condition, save_condition, save_robustness
-from ..results.study_dir import COMBINE_DIR, SWEEP_DIRS
+from ..results.study_dir import BASELINE_DIR, COMBINE_DIR, SWEEP_DIRS
 from ..results.sweep import SweepResult
 from ..simulation.engine import FirstEpisodes
 from .combine import combine_from_sweeps
@@ -132,6 +133,7 @@ def run_condition(condition: Condition, reading: str, out_dir: Path, grid: Grid 
                                integrator=condition.integrator, first=first) for p, d in SWEEP_DIRS.items()}
         comb = combine_from_sweeps(sweeps["angle"], sweeps["stiffness"], first)
         save_combinations(comb, where / COMBINE_DIR)
+        save_baseline(first.baseline(), where / BASELINE_DIR)
         rates = {p: s.success_rates for p, s in sweeps.items()}
         if reference is None and condition.name == "paper":
             reference = rates

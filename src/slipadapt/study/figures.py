@@ -198,3 +198,27 @@ def plot_search_histogram(search, marks: dict[str, float], ax=None):
     ax.set_ylabel("rule-set pairs")
     ax.legend(fontsize="small", loc="upper left")
     return ax
+
+
+def plot_condition_maps(rows: list[tuple[str, object, object, object, np.ndarray]]):
+    """Figs. 4B, 6B and 7 side by side for several conditions (issue 12): one row per condition.
+
+    Each row is ``(label, angle sweep, stiffness sweep, combinations, baseline distance)``; its
+    panels are the best angle rule set's map, the best stiffness rule set's map and the paper's
+    Fig. 7 pair's map. Returns the first axes (its figure holds them all).
+    """
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(rows), 3, figsize=(19.0, 5.0 * len(rows)), layout="constrained", squeeze=False)
+    for (label, angle, stiffness, comb, background), line in zip(rows, axes):
+        for ax, (name, sweep) in zip(line[:2], (("angle", angle), ("stiffness", stiffness))):
+            best = int(sweep.ranking()[0])
+            smap = sweep.success_map(best)
+            plot_learning_map(smap, background, ax=ax,
+                              title=f"{label}: best {name} rule set, {smap.success_rate:.2f}%\n[{sweep.rules[best]}]")
+        pair = comb.best_pair("paper")
+        plot_success_map(comb.grid.alpha_deg, comb.grid.stiffness, comb.success_map(pair), background, ax=line[2],
+                         title=f"{label}: Fig. 7 pair, {pair.success_rate:.2f}%\n"
+                               f"[{pair.angle_rule}] + [{pair.stiffness_rule}]",
+                         background_label="baseline distance D (m)")
+    return axes[0, 0]

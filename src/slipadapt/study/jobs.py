@@ -170,3 +170,30 @@ def report(out: Path) -> tuple[Path, Path]:
                          f"(missing: {', '.join(missing)})")
     with locked(out):
         return write_report(out)
+
+
+def robustness(out: Path, conditions: list, readings: list[str], grid: Grid, progress: bool = False) -> dict:
+    """The robustness study (:func:`~slipadapt.experiments.robustness.run_robustness`) into ``out``, with a
+    figure of the success maps under ``exact`` beside Euler's for each reading that ran both
+    (``out/maps_READING.png``)."""
+    from ..experiments.robustness import run_robustness
+    from ..results.baseline import load_baseline
+    from ..results.combine import load_combinations
+    from ..results.robustness import condition_dir
+    from ..results.study_dir import BASELINE_DIR
+    from ..results.sweep import load_sweep
+    from .figures import plot_condition_maps
+
+    with locked(out):
+        result = run_robustness(out, conditions, readings, grid, progress=progress)
+        names = {c.name for c in conditions} | {"paper"}
+        for reading in readings:
+            if {"paper", "exact"} <= names:
+                rows = []
+                for name, label in (("paper", "Euler, Δt = 1 ms"), ("exact", "exact")):
+                    where = condition_dir(out, reading, name)
+                    rows.append((f"{label} ({reading})", load_sweep(where / SWEEP_DIRS["angle"]),
+                                 load_sweep(where / SWEEP_DIRS["stiffness"]), load_combinations(where / COMBINE_DIR),
+                                 load_baseline(where / BASELINE_DIR).distance))
+                _save(plot_condition_maps(rows), Path(out) / f"maps_{reading}.png")
+    return result
