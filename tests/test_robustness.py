@@ -162,3 +162,29 @@ def test_cli_draws_exact_beside_euler(tmp_path):
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "r" / "maps_default.png").read_bytes()[:4] == b"\x89PNG"
     assert "default/exact" in r.stdout and ("Held under every condition" in r.stdout or "Failed:" in r.stdout)
+
+
+def test_verdict_tells_reproduction_gaps_from_robustness_failures():
+    from slipadapt.experiments.robustness import verdict
+
+    def summary(name, **failing):
+        return {"name": name, "reading": "default", "fig7_success_rate": 70.0, "baseline_stable": 60,
+                "spearman_angle": 0.99, "spearman_stiffness": 0.98,
+                "claims": {k: not failing.get(k, False) for k in CLAIMS}}
+
+    v = verdict([summary("paper", top5_angle_share_first_three=True),
+                 summary("exact", top5_angle_share_first_three=True, best_pairs_use_best_angle_rule=True)])
+    assert "Failed under every condition" in v["text"]
+    assert "Holds under the paper's condition but fails under exact (default)" in v["text"]
+    assert "exact (default)" in v["failed"][CLAIMS["best_pairs_use_best_angle_rule"]][0]
+    assert len(v["held"]) == len(CLAIMS) - 2 and v["min_spearman"] == 0.98
+
+
+def test_reproduce_with_robustness_adds_its_section(tmp_path):
+    from slipadapt.study.reproduce import reproduce
+
+    timings = reproduce(tmp_path, grid=Grid(n_alpha=2, n_stiffness=2), calibrate=False, robustness=True)
+    assert "robustness" in timings
+    text = (tmp_path / "report.md").read_text()
+    assert "do the conclusions survive other integrators" in text and "literal/exact" in text
+    assert (tmp_path / "robustness" / "maps_default.png").exists()

@@ -335,17 +335,30 @@ def _plan_calibrate(grid, params, integrator: str, full: int) -> None:
 @click.option("--search", "with_search", is_flag=True,
               help="Also run (or resume) the combined search over all 640,000 pairs (about an hour; "
                    "see docs/benchmarks.md).")
+@click.option("--robustness", "with_robustness", is_flag=True,
+              help="Also run (or resume) the robustness study: other integrators and both readings "
+                   "(docs/robustness.md).")
 @integrator_option
 @study_options
 @json_option
-def reproduce(out, skip_calibrate, with_search, integrator, as_json, **kw):
+def reproduce(out, skip_calibrate, with_search, with_robustness, integrator, as_json, **kw):
     """Reproduce the whole paper and write a report comparing every number (the main job)."""
+    from ..model.conditions import AVAILABLE, CONDITIONS, READINGS
+    from ..model.params import SLIPParams
     from ..study.reproduce import reproduce as run
 
     grid, interp, params = study_from(kw)
     _plan_reproduce(grid, interp, params, integrator, not skip_calibrate, with_search)
+    if with_robustness:
+        if params != SLIPParams():
+            raise InputError("--robustness runs the paper's model constants under each condition; "
+                             "leave out --mass, --rest-length, --gravity, --dt, --duration, --speed and --height")
+        for name in AVAILABLE:
+            for reading in READINGS.values():
+                _plan_lifetimes(grid, CONDITIONS[name].params(), reading, 2 * N_RULE_SETS + 50, SWEEP_CHUNK,
+                                2 * N_RULE_SETS)
     timings = run(out, interp, params, grid, calibrate=not skip_calibrate, search=with_search, progress=True,
-                  integrator=integrator)
+                  integrator=integrator, robustness=with_robustness)
     emit(as_json, {"out": str(out), "seconds": timings, "report": str(out / "report.md")},
          "\n".join([f"  {k:<16} {v:8.1f} s" for k, v in timings.items()]
                    + [f"report: {out / 'report.md'} and {out / 'report.html'}"]))

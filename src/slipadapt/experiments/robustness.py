@@ -156,7 +156,11 @@ def baseline_convergence(grid: Grid | None = None, dts: tuple[float, ...] = CONV
 
 def verdict(summaries: list[dict]) -> dict:
     """Which claims hold under every condition and reading run, which do not (and where), and the spread of
-    the headline numbers, in plain words and as data."""
+    the headline numbers, in plain words and as data.
+
+    A claim that fails under the paper's own condition (Euler, 1 ms) is a gap of the reproduction under that
+    reading, not of robustness; the verdict says which is which.
+    """
     held, failed = [], {}
     for key, text in CLAIMS.items():
         where = [f"{s['name']} ({s['reading']})" for s in summaries if not s["claims"][key]]
@@ -165,11 +169,19 @@ def verdict(summaries: list[dict]) -> dict:
     base = [s["baseline_stable"] for s in summaries]
     rho = [v for s in summaries for v in (s["spearman_angle"], s["spearman_stiffness"])
            if v is not None and s["name"] != "paper"]
+    everywhere = len(summaries)
     words = []
     if held:
         words.append("Held under every condition and reading run: " + "; ".join(held) + ".")
     for text, where in failed.items():
-        words.append(f"Failed: {text}, under {', '.join(where)}.")
+        at_paper = [w for w in where if w.startswith("paper (")]
+        if len(where) == everywhere:
+            words.append(f"Failed under every condition and reading, the paper's own included: {text}.")
+        elif at_paper:
+            words.append(f"Not reproduced under the paper's own condition ({', '.join(at_paper)}), and failed "
+                         f"under {len(where)} of {everywhere} runs in all: {text}.")
+        else:
+            words.append(f"Holds under the paper's condition but fails under {', '.join(where)}: {text}.")
     words.append(f"The Fig. 7 pair succeeds from {min(fig7):.2f}% to {max(fig7):.2f}% of the starts "
                  f"(paper: {paper.FIG7_RATE}%); the baseline holds {min(base)} to {max(base)} stable starts "
                  f"(paper: {paper.BASELINE_STABLE}).")

@@ -17,6 +17,8 @@ from ..results.baseline import load_baseline
 from ..results.calibration import load_calibration
 from ..results.combine import load_combinations
 from ..results.fig5 import load_fig5
+from ..results.robustness import SUMMARY as ROBUSTNESS_SUMMARY
+from ..results.robustness import load_robustness
 from ..results.search import N_PAIRS, load_search, search_state
 from ..results.store import read_json, write_bytes
 from ..results.study_dir import (
@@ -25,6 +27,7 @@ from ..results.study_dir import (
     COMBINE_DIR,
     FIG5_DIR,
     FIGURES_DIR,
+    ROBUSTNESS_DIR,
     SEARCH_DIR,
     SWEEP_DIRS,
     TIMINGS,
@@ -205,6 +208,7 @@ def build_report(out_dir: Path) -> list:
           Image(figs["fig7_combined_ours"], f"Fig. 7 for our best pair: {our_best.success_rate:.2f}%.")]
 
     b += _search_section(out, sweeps, base, comb, interp)
+    b += _robustness_section(out)
 
     if calibration:
         b += [Heading("Calibration: which reading reproduces the paper?"),
@@ -219,6 +223,39 @@ def build_report(out_dir: Path) -> list:
     if timings:
         b += [Heading("How long each part took"),
               Table(("part", "seconds"), tuple((k, f"{v:.1f}") for k, v in timings.items()))]
+    return b
+
+
+def _robustness_section(out: Path) -> list:
+    """Beyond the paper: the robustness study, if ``out/robustness`` holds one (``reproduce --robustness``)."""
+    where = out / ROBUSTNESS_DIR
+    b = [Heading("Beyond the paper: do the conclusions survive other integrators and readings?")]
+    if not (where / ROBUSTNESS_SUMMARY).exists():
+        return b + [Paragraph(f"Not run. `slipadapt reproduce --robustness` (or `slipadapt robustness --out "
+                              f"{where}`, then `slipadapt report --out {out}`) reruns the baseline, both sweeps, "
+                              "Fig. 7 and Table 3 under Euler at 0.5 and 0.1 ms and in continuous time, under "
+                              "both readings (docs/robustness.md).")]
+    study = load_robustness(where)
+    b.append(Paragraph("Verdict. " + study["verdict"]["text"]))
+    rows = []
+    for c in study["conditions"]:
+        held = sum(c["claims"].values())
+        rho = ["—" if c[k] is None else f"{c[k]:.3f}" for k in ("spearman_angle", "spearman_stiffness")]
+        rows.append((f"{c['reading']}/{c['name']}", f"{c['baseline_stable']} of {c['starts']}",
+                     _pct(c["top_angle"][0]["success_rate"]), _pct(c["top_stiffness"][0]["success_rate"]),
+                     _pct(c["fig7_success_rate"]), rho[0], rho[1], f"{held} of {len(c['claims'])}"))
+    b.append(Table(("reading/condition", "baseline", "best angle", "best stiffness", "Fig. 7 pair",
+                    "Spearman ρ angle", "Spearman ρ stiffness", "claims held"), tuple(rows)))
+    if study.get("convergence"):
+        b += [Paragraph("Euler's baseline map against the continuous-time one, by step:"),
+              Table(("Δt (s)", "stable (Euler)", "stable (exact)", "cells that differ"),
+                    tuple((f"{r['dt']:g}", str(r["stable"]), str(r["exact_stable"]), str(r["differing_cells"]))
+                          for r in study["convergence"]))]
+    for reading in ("default", "literal"):
+        if (where / f"maps_{reading}.png").exists():
+            b.append(Image(f"{ROBUSTNESS_DIR}/maps_{reading}.png",
+                           f"Figs. 4B, 6B and 7 under Euler at 1 ms (top) and in continuous time (bottom), "
+                           f"{reading} reading."))
     return b
 
 

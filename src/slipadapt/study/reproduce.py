@@ -26,7 +26,16 @@ from ..results.fig5 import save_fig5
 from ..results.lock import locked
 from ..results.provenance import provenance
 from ..results.store import write_json
-from ..results.study_dir import BASELINE_DIR, CALIBRATE_DIR, COMBINE_DIR, FIG5_DIR, SEARCH_DIR, SWEEP_DIRS, TIMINGS
+from ..results.study_dir import (
+    BASELINE_DIR,
+    CALIBRATE_DIR,
+    COMBINE_DIR,
+    FIG5_DIR,
+    ROBUSTNESS_DIR,
+    SEARCH_DIR,
+    SWEEP_DIRS,
+    TIMINGS,
+)
 from ..simulation.engine import FirstEpisodes
 from .jobs import calibrate_readings
 
@@ -34,7 +43,7 @@ from .jobs import calibrate_readings
 def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
               params: SLIPParams | None = None, grid: Grid | None = None,
               calibrate: bool = True, search: bool = False, progress: bool = False,
-              integrator: str = DEFAULT_INTEGRATOR) -> dict:
+              integrator: str = DEFAULT_INTEGRATOR, robustness: bool = False) -> dict:
     """Run every part of the study into ``out_dir`` and write ``report.md``/``report.html``.
 
     ``search`` also runs (or resumes) the combined search over all 640,000
@@ -50,11 +59,11 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
     grid = Grid() if grid is None else grid
     out_dir = Path(out_dir)
     with locked(out_dir):
-        return _reproduce(out_dir, interp, params, grid, calibrate, search, progress, integrator)
+        return _reproduce(out_dir, interp, params, grid, calibrate, search, progress, integrator, robustness)
 
 
 def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: Grid, calibrate: bool,
-               search: bool, progress: bool, integrator: str) -> dict:
+               search: bool, progress: bool, integrator: str, robustness: bool = False) -> dict:
     from .report import write_report
 
     timings: dict[str, float] = {}
@@ -87,6 +96,12 @@ def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: 
 
         timed("search combined", lambda: run_search(out_dir / SEARCH_DIR, interp, params, grid,
                                                     progress=progress, integrator=integrator))
+    if robustness:
+        from ..model.conditions import AVAILABLE, READINGS, parse_conditions
+        from .jobs import robustness as run_robustness
+
+        timed("robustness", lambda: run_robustness(out_dir / ROBUSTNESS_DIR, parse_conditions(AVAILABLE),
+                                                   list(READINGS), grid, progress=progress))
     write_json(out_dir / TIMINGS, timings)
     timed("report", lambda: write_report(out_dir))
     write_json(out_dir / TIMINGS, timings)
