@@ -108,6 +108,14 @@ COMMANDS = {
                          "--scheduler": st.sampled_from(["nonsense", "tcp://", "tcp://h:0", "tcp://h:99999",
                                                          "http://h:1", "x" * 100_000, "tcp://١:1", ""]),
                          **GRID, **INTERPRETATION, **MODEL, **INTEGRATOR, "--out": paths("out")}),
+    "robustness": (["robustness", "--out", "out", "--conditions", "paper", "--readings", "default",
+                    "--n-alpha", "2", "--n-stiffness", "2"],
+                   {"--conditions": st.sampled_from(["paper", "paper,exact", "euler-0.5ms", "nope", "", ",",
+                                                     "paper,paper", "height-1cm", "sense-1m,paper", "x" * 100_000,
+                                                     "paper,١"]) | TEXT,
+                    "--readings": st.sampled_from(["default", "literal", "default,literal", "both", "",
+                                                   "literal,literal"]) | TEXT,
+                    **GRID, "--out": paths("out")}),
 }
 HEAVY = {"calibrate"}
 """Commands whose valid runs take a minute (calibrate has no grid options): the default run always
