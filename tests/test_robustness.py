@@ -175,9 +175,10 @@ def test_verdict_tells_reproduction_gaps_from_robustness_failures():
     v = verdict([summary("paper", top5_angle_share_first_three=True),
                  summary("exact", top5_angle_share_first_three=True, best_pairs_use_best_angle_rule=True)])
     assert "Failed under every condition" in v["text"]
-    assert "Holds under the paper's condition but fails under exact (default)" in v["text"]
+    assert "under exact (default), though it holds under the paper's condition" in v["text"]
     assert "exact (default)" in v["failed"][CLAIMS["best_pairs_use_best_angle_rule"]][0]
     assert len(v["held"]) == len(CLAIMS) - 2 and v["min_spearman"] == 0.98
+    assert v["flipped"] == ["exact (default)"] and "No claim that holds" not in v["text"]
 
 
 def test_reproduce_with_robustness_adds_its_section(tmp_path):
@@ -188,3 +189,17 @@ def test_reproduce_with_robustness_adds_its_section(tmp_path):
     text = (tmp_path / "report.md").read_text()
     assert "do the conclusions survive other integrators" in text and "literal/exact" in text
     assert (tmp_path / "robustness" / "maps_default.png").exists()
+
+
+def test_verdict_names_a_whole_reading():
+    from slipadapt.experiments.robustness import verdict
+
+    def summary(name, reading, fail):
+        return {"name": name, "reading": reading, "fig7_success_rate": 70.0, "baseline_stable": 60,
+                "spearman_angle": None, "spearman_stiffness": None,
+                "claims": {k: not (fail and k == "top5_angle_share_first_three") for k in CLAIMS}}
+
+    v = verdict([summary("paper", "default", False), summary("exact", "default", False),
+                 summary("paper", "literal", True), summary("exact", "literal", True)])
+    assert "Failed under every condition of the literal reading, the paper's own included" in v["text"]
+    assert v["flipped"] == [] and "No claim that holds under the paper's own condition fails" in v["text"]

@@ -173,22 +173,35 @@ def verdict(summaries: list[dict]) -> dict:
     words = []
     if held:
         words.append("Held under every condition and reading run: " + "; ".join(held) + ".")
+    runs_of = {r: [f"{s['name']} ({r})" for s in summaries if s["reading"] == r]
+               for r in dict.fromkeys(s["reading"] for s in summaries)}
     for text, where in failed.items():
-        at_paper = [w for w in where if w.startswith("paper (")]
+        whole = [r for r, runs in runs_of.items() if set(runs) <= set(where)]
+        rest = [w for w in where if not any(w in runs_of[r] for r in whole)]
+        at_paper = [w for w in rest if w.startswith("paper (")]
         if len(where) == everywhere:
             words.append(f"Failed under every condition and reading, the paper's own included: {text}.")
-        elif at_paper:
-            words.append(f"Not reproduced under the paper's own condition ({', '.join(at_paper)}), and failed "
-                         f"under {len(where)} of {everywhere} runs in all: {text}.")
-        else:
-            words.append(f"Holds under the paper's condition but fails under {', '.join(where)}: {text}.")
+            continue
+        parts = [f"under every condition of the {r} reading, the paper's own included" for r in whole]
+        if at_paper:
+            parts.append(f"under the paper's own condition ({', '.join(at_paper)})")
+        others = [w for w in rest if w not in at_paper]
+        if others:
+            parts.append(f"{'and ' if parts else ''}under {', '.join(others)}"
+                         + ("" if at_paper or whole else ", though it holds under the paper's condition"))
+        words.append(f"Failed {'; '.join(parts)}: {text}.")
+    flipped = [w for where in failed.values() for w in where
+               if not any(f"paper ({w.rsplit('(', 1)[1]}" == x for x in where)]
+    if failed and not flipped and len(runs_of) and any(len(r) > 1 for r in runs_of.values()):
+        words.append("No claim that holds under the paper's own condition fails under another one: every "
+                     "failure above is already there at Euler, 1 ms.")
     words.append(f"The Fig. 7 pair succeeds from {min(fig7):.2f}% to {max(fig7):.2f}% of the starts "
                  f"(paper: {paper.FIG7_RATE}%); the baseline holds {min(base)} to {max(base)} stable starts "
                  f"(paper: {paper.BASELINE_STABLE}).")
     if rho:
         words.append(f"Against the paper's condition under the same reading, the 800 rates of each parameter keep "
                      f"their order with Spearman's ρ ≥ {min(rho):.3f}.")
-    return {"held": held, "failed": failed, "fig7_range": [min(fig7), max(fig7)],
+    return {"held": held, "failed": failed, "flipped": flipped, "fig7_range": [min(fig7), max(fig7)],
             "baseline_range": [min(base), max(base)], "min_spearman": min(rho) if rho else None,
             "text": " ".join(words)}
 
