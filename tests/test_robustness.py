@@ -203,3 +203,25 @@ def test_verdict_names_a_whole_reading():
                  summary("paper", "literal", True), summary("exact", "literal", True)])
     assert "Failed under every condition of the literal reading, the paper's own included" in v["text"]
     assert v["flipped"] == [] and "No claim that holds under the paper's own condition fails" in v["text"]
+
+
+@pytest.mark.parametrize("condition", ["euler-0.1ms", "exact"])
+def test_conditions_are_bit_identical_across_thread_counts(condition):
+    import numba
+
+    from slipadapt.model.conditions import READINGS
+    from slipadapt.model.rules import all_rule_sets, rules_array
+    from slipadapt.simulation.engine import FirstEpisodes, RulePairs, run_lifetimes
+
+    cond = CONDITIONS[condition]
+    first = FirstEpisodes.run(Grid(n_alpha=4, n_stiffness=3), cond.params(), cond.integrator)
+    learner = RulePairs.one_parameter("stiffness", rules_array(all_rule_sets()[::40]))
+    many = run_lifetimes(learner, first, READINGS["literal"])
+    old = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        one = run_lifetimes(learner, first, READINGS["literal"])
+    finally:
+        numba.set_num_threads(old)
+    for name in ("end", "episodes", "alpha", "stiffness"):
+        np.testing.assert_array_equal(getattr(one, name), getattr(many, name))
