@@ -25,7 +25,7 @@ from ..results.baseline import save_baseline
 from ..results.combine import CombineResult, save_combinations
 from ..results.lock import locked
 from ..results.provenance import provenance
-from ..results.robustness import condition_dir, load_condition, save_condition, save_robustness
+from ..results.robustness import condition_dir, save_condition, save_robustness
 from ..results.study_dir import BASELINE_DIR, COMBINE_DIR, SWEEP_DIRS
 from ..results.sweep import SweepResult
 from ..simulation.engine import FirstEpisodes
@@ -242,8 +242,3 @@ def run_robustness(out_dir: Path, conditions: list[Condition] | None = None, rea
         result["seconds"]["total"] = time.perf_counter() - t0
         save_robustness(result, out_dir)
     return result
-
-
-def stored_condition(out_dir: Path, reading: str, name: str) -> dict:
-    """The stored summary of one condition (for reports)."""
-    return load_condition(condition_dir(out_dir, reading, name))

@@ -306,17 +306,6 @@ def read_table(path: Path, verify: bool = True) -> tuple[dict[str, np.ndarray], 
     return columns, meta
 
 
-def schema_metadata(path: Path) -> dict:
-    """The ``slipadapt`` metadata of a Parquet table, without reading its data ({} if none)."""
-    import pyarrow.parquet as pq
-
-    try:
-        raw = (pq.read_schema(path).metadata or {}).get(b"slipadapt")
-    except Exception as e:
-        raise DamagedResult(f"{quote_path(str(path))} is damaged and cannot be read ({_cause(e)})") from None
-    return json.loads(raw) if raw else {}
-
-
 def check_rows(path: Path, columns: dict[str, np.ndarray], keys: dict[str, np.ndarray],
                dtypes: dict | None = None) -> None:
     """Raise :class:`DamagedResult` unless ``columns`` hold exactly the ``keys`` (in order) and ``dtypes``.
