@@ -100,10 +100,11 @@ def naive_change(rule, better, delta, opt, fixed_scale, unfixed_scale):
     return amount if increase else -amount
 
 
-def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params, exact=False):
+def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params, exact=False, noise=None):
     """A lifetime written straight from §2.2 and the interpretation; returns (end, log rows).
 
     Episodes are :func:`naive_euler_episode`, or with ``exact`` :func:`naive_exact_episode`.
+    ``noise(i)``, if given, is added to episode i's D before the learner sees it (sensing noise).
     """
     opt = interp.to_dict()
     angle_scale = 180.0 / math.pi if opt["angle_unit"] == "radians" else 1.0
@@ -117,6 +118,8 @@ def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params, exact
     for i in range(interp.max_episodes):
         ep = naive_exact_episode(alpha, k, params) if exact else naive_euler_episode(alpha, k, **kw)
         distance = naive_distance(ep, opt["distance"], params.vx0)
+        if noise is not None:
+            distance = distance + noise(i)
         stable = not ep.fell
         has_delta = not (i == 0 and opt["first_delta"] == "skip")
         delta = distance - previous if has_delta else float("nan")

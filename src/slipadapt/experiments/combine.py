@@ -16,6 +16,7 @@ from ..model import paper
 from ..model.grid import Grid
 from ..model.integrators import DEFAULT_INTEGRATOR
 from ..model.interpretation import Interpretation
+from ..model.noise import Sensing
 from ..model.params import SLIPParams
 from ..model.rules import RuleSet, rules_array
 from ..results.combine import Combination, CombineResult
@@ -26,10 +27,11 @@ from ..simulation.engine import FirstEpisodes, RulePairs, matching_first, run_li
 def run_combinations(angle_top: list[RuleSet], stiffness_top: list[RuleSet],
                      interpretation: Interpretation | None = None, params: SLIPParams | None = None,
                      grid: Grid | None = None, integrator: str = DEFAULT_INTEGRATOR,
-                     first: FirstEpisodes | None = None) -> CombineResult:
+                     first: FirstEpisodes | None = None, sensing: Sensing | None = None) -> CombineResult:
     """All pairs of ``angle_top`` × ``stiffness_top`` ("ours") and of the paper's Tables 1 × 2.
 
-    ``first`` (the grid's first episodes) is computed if not given.
+    ``first`` (the grid's first episodes, with their start states) is computed if not given;
+    ``sensing`` is the learner's measurement noise, if any.
     """
     interp = Interpretation() if interpretation is None else interpretation
     params = SLIPParams() if params is None else params
@@ -43,7 +45,7 @@ def run_combinations(angle_top: list[RuleSet], stiffness_top: list[RuleSet],
         pairs = list(itertools.product(range(len(atop)), range(len(stop))))
         outcomes = run_lifetimes(RulePairs(rules_array([atop[i] for i, _ in pairs]),
                                            rules_array([stop[j] for _, j in pairs]), True, True),
-                                 first, interp)
+                                 first, interp, sensing=sensing)
         ok = outcomes.successes
         for (i, j), n in zip(pairs, ok):
             combos.append(Combination(source, i + 1, j + 1, atop[i], stop[j], int(n), 100.0 * n / grid.size))
@@ -53,8 +55,9 @@ def run_combinations(angle_top: list[RuleSet], stiffness_top: list[RuleSet],
                          provenance(params=params, grid=grid, interpretation=interp, integrator=first.integrator))
 
 
-def combine_from_sweeps(angle_sweep, stiffness_sweep, first: FirstEpisodes | None = None) -> CombineResult:
+def combine_from_sweeps(angle_sweep, stiffness_sweep, first: FirstEpisodes | None = None,
+                        sensing: Sensing | None = None) -> CombineResult:
     """Table 3 / Fig. 7 from the top five of two sweeps, with their interpretation, constants and grid."""
     return run_combinations([r for r, _ in angle_sweep.top(5)], [r for r, _ in stiffness_sweep.top(5)],
                             angle_sweep.interpretation, angle_sweep.params, angle_sweep.grid,
-                            angle_sweep.integrator, first)
+                            angle_sweep.integrator, first, sensing)

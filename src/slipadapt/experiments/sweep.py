@@ -19,6 +19,7 @@ from ..model import limits
 from ..model.grid import Grid
 from ..model.integrators import DEFAULT_INTEGRATOR
 from ..model.interpretation import Interpretation
+from ..model.noise import Sensing
 from ..model.params import SLIPParams
 from ..model.rules import RuleSet, all_rule_sets, rules_array
 from ..results.chunkstore import ChunkStore
@@ -29,18 +30,24 @@ from ..results.sweep import CHUNK_DTYPES, FORMAT, PARAMETERS, SweepResult, load_
 from ..simulation.engine import FirstEpisodes, RulePairs, check_reading, matching_first, run_lifetimes
 
 
-def _manifest(parameter, rules, interp, params, grid, chunk_rules, integrator) -> dict:
+def _manifest(parameter, rules, interp, params, grid, chunk_rules, integrator, first, sensing) -> dict:
     digest = hashlib.sha256("\n".join(map(str, rules)).encode()).hexdigest()
-    return {"kind": f"sweep-{parameter}", "format": FORMAT, "rules_sha256": digest,
-            "n_rules": len(rules), "chunk_rules": chunk_rules, "interpretation": interp.to_dict(),
-            "params": params.to_dict(), "grid": grid.to_dict(), "integrator": integrator}
+    manifest = {"kind": f"sweep-{parameter}", "format": FORMAT, "rules_sha256": digest,
+                "n_rules": len(rules), "chunk_rules": chunk_rules, "interpretation": interp.to_dict(),
+                "params": params.to_dict(), "grid": grid.to_dict(), "integrator": integrator}
+    # noise enters the settings only where there is some, so that the paper's stores keep their fingerprint
+    if first.apex is not None:
+        manifest["start_states_sha256"] = hashlib.sha256(np.ascontiguousarray(first.apex).tobytes()).hexdigest()
+    if sensing is not None:
+        manifest["sensing"] = sensing.to_dict()
+    return manifest
 
 
 def run_sweep(parameter: str, out_dir: Path, interpretation: Interpretation | None = None,
               params: SLIPParams | None = None, grid: Grid | None = None,
               rules: list[RuleSet] | None = None, chunk_rules: int = 100,
               progress: bool = False, integrator: str = DEFAULT_INTEGRATOR,
-              first: FirstEpisodes | None = None) -> SweepResult:
+              first: FirstEpisodes | None = None, sensing: Sensing | None = None) -> SweepResult:
     """Run every rule set of ``parameter`` ("angle" or "stiffness") from every grid start into ``out_dir``.
 
     Resumable: finished chunks of ``chunk_rules`` rule sets found in
@@ -48,7 +55,9 @@ def run_sweep(parameter: str, out_dir: Path, interpretation: Interpretation | No
     :class:`~slipadapt.results.chunkstore.StoreMismatch` if ``out_dir`` holds
     a run with other settings (integrator and time step included). ``first``,
     the grid's first episodes (the baseline), is computed if not given; the
-    summary compares with its success rate.
+    summary compares with its success rate. Start-state noise comes with
+    ``first`` (its ``apex``), sensing noise as ``sensing``; both are part of
+    the settings a resume must match.
     """
     from tqdm import tqdm
 
@@ -66,7 +75,7 @@ def run_sweep(parameter: str, out_dir: Path, interpretation: Interpretation | No
     integrator = first.integrator
     check_reading(interp, integrator)
     out_dir = Path(out_dir)
-    manifest = _manifest(parameter, rules, interp, params, grid, chunk_rules, integrator)
+    manifest = _manifest(parameter, rules, interp, params, grid, chunk_rules, integrator, first, sensing)
     with locked(out_dir):
         store = ChunkStore(out_dir / "chunks", manifest, expected=_chunk_keys(len(rules), chunk_rules, grid.size),
                            columns=CHUNK_DTYPES)
@@ -80,7 +89,8 @@ def run_sweep(parameter: str, out_dir: Path, interpretation: Interpretation | No
         for c in tqdm(todo, desc=f"sweep {parameter}", unit="chunk", disable=None if progress else True,
                       initial=n_chunks - len(todo), total=n_chunks):
             lo, hi = c * chunk_rules, min((c + 1) * chunk_rules, len(rules))
-            outcomes = run_lifetimes(RulePairs.one_parameter(parameter, rules_array(rules[lo:hi])), first, interp)
+            outcomes = run_lifetimes(RulePairs.one_parameter(parameter, rules_array(rules[lo:hi])), first, interp,
+                                     sensing=sensing)
             n = (hi - lo) * grid.size
             keys = store.expected(c)
             store.write(c, {

@@ -49,6 +49,7 @@ from .layout import (
     T_X,
     T_Y,
 )
+from .starts import per_start
 
 DEG = math.pi / 180.0
 """Degrees to radians, written as Python's math.radians does it."""
@@ -180,20 +181,23 @@ def _record(traj, row, t, x, y, vx, vy, stance):
 
 
 @nb.njit(cache=True, parallel=True)
-def _euler_batch(alpha_deg, stiffness, p, n_steps, status, out):
+def _euler_batch(alpha_deg, stiffness, ps, prow, n_steps, status, out):
     for i in nb.prange(alpha_deg.shape[0]):
-        status[i] = euler_episode(alpha_deg[i], stiffness[i], p, n_steps, out[i])
+        status[i] = euler_episode(alpha_deg[i], stiffness[i], ps[prow[i]], n_steps, out[i])
 
 
-def euler_batch(alpha_deg, stiffness, p, n_steps, status, out):
+def euler_batch(alpha_deg, stiffness, p, n_steps, status, out, prow=None):
     """Run independent episodes ``alpha_deg[i], stiffness[i]`` in parallel.
 
     ``status`` (int64, length n) receives the :class:`EpisodeEnd` codes and
-    ``out`` (float64, shape (n, N_OUT)) the records. Each episode writes only
+    ``out`` (float64, shape (n, N_OUT)) the records. ``p`` is one parameter
+    array, or rows of them with ``prow`` giving each episode's
+    (:func:`~slipadapt.kernels.starts.per_start`). Each episode writes only
     its own row, so the result does not depend on the number of threads.
     """
+    ps, prow = per_start(p, alpha_deg.shape[0], prow)
     # Episode costs differ by 100x (a fall after 0.3 s vs. 10 s of running) and
     # the grid is α-major, so static halves would give one thread all the
     # stable starts: hand out small chunks instead (benchmarks/test_bench_episode.py).
     with nb.parallel_chunksize(BATCH_CHUNK):
-        _euler_batch(alpha_deg, stiffness, p, n_steps, status, out)
+        _euler_batch(alpha_deg, stiffness, ps, prow, n_steps, status, out)

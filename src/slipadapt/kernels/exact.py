@@ -72,6 +72,7 @@ from .layout import (
     T_X,
     T_Y,
 )
+from .starts import per_start
 
 __all__ = ["ExactRun", "exact_episode", "exact_record", "exact_batch", "EVENT_KINDS", "RTOL", "ATOL"]
 
@@ -595,16 +596,17 @@ def exact_record(alpha_deg, stiffness, p, out):
 
 
 @nb.njit(cache=True, parallel=True)
-def _exact_batch(alpha_deg, stiffness, p, status, out):
+def _exact_batch(alpha_deg, stiffness, ps, prow, status, out):
     for i in nb.prange(alpha_deg.shape[0]):
-        status[i] = exact_record(alpha_deg[i], stiffness[i], p, out[i])
+        status[i] = exact_record(alpha_deg[i], stiffness[i], ps[prow[i]], out[i])
 
 
-def exact_batch(alpha_deg, stiffness, p, status, out):
+def exact_batch(alpha_deg, stiffness, p, status, out, prow=None):
     """Run independent exact episodes ``alpha_deg[i], stiffness[i]`` in parallel, as
-    :func:`~slipadapt.kernels.euler.euler_batch` does for Euler."""
+    :func:`~slipadapt.kernels.euler.euler_batch` does for Euler (``p`` and ``prow`` likewise)."""
+    ps, prow = per_start(p, alpha_deg.shape[0], prow)
     with nb.parallel_chunksize(BATCH_CHUNK):
-        _exact_batch(alpha_deg, stiffness, p, status, out)
+        _exact_batch(alpha_deg, stiffness, ps, prow, status, out)
 
 
 def exact_episode(alpha_deg: float, stiffness: float, p: np.ndarray, out: np.ndarray,

@@ -94,6 +94,7 @@ from .layout import (
 )
 from .learning import CACHE_ROWS, compiled_for, deal, episode_distance, is_user_rule, memo_rows
 from .memo import N_MEMO_VALUES, capacity, new_memos
+from .starts import per_start
 
 # columns of a lane's scalar state E[lane, column] (its state s, foot x, k/m and request live in the
 # evaluation's rows X0, FOOT, W and H); E_NEW … E_NEW + 3 hold its step's new state and E_F_NEW … E_F_NEW + 3
@@ -437,13 +438,14 @@ def new_lanes():
 
 
 @_jit
-def exact_lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, cache_rows, table_size, status,
-                    out, stats):
+def exact_lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, ps, prow, cache_rows, table_size,
+                    status, out, stats):
     """Every lifetime (all rule pairs of ``learner``) of the given ``starts``, exact episodes in lanes.
 
     Writes ``status[r, s]`` and ``out[r, s]`` exactly as
     :func:`~slipadapt.kernels.learning.lifetime_batch` with the exact
-    integrator, and adds the work done to ``stats``.
+    integrator, and adds the work done to ``stats``. Start s begins its episodes
+    from row ``ps[prow[s]]`` of the parameters (:mod:`~slipadapt.kernels.starts`).
     """
     (E, X0, H, FOOT, W, KS, OUT), ACC = new_lanes()
     busy = np.zeros(LANES, np.bool_)
@@ -452,7 +454,7 @@ def exact_lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, 
     book = new_book(starts)
     ints, floats, _, queue = book
     no_log = np.empty((0, N_LOG))
-    l0, g, t_end = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DURATION]
+    l0, g, t_end = ps[0, P_REST_LENGTH], ps[0, P_GRAVITY], ps[0, P_DURATION]
     running = 0
     while True:
         for j in range(LANES):
@@ -460,6 +462,7 @@ def exact_lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, 
                 continue
             while next_episode(j, book, starts, learner, alpha0, k0, first_status, first_d, interp, memos, no_log,
                                status, out, stats):
+                p = ps[prow[ints[B_START, j]]]
                 begin(E, X0, H, FOOT, W, KS, j, floats[B_ALPHA, j], floats[B_STIFFNESS, j], p)
                 if E[j, E_PHASE] != PH_DONE:
                     busy[j] = True
@@ -472,8 +475,8 @@ def exact_lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, 
         if queue[0] == starts.shape[0] and running < DRAIN_LANES:
             for j in range(LANES):
                 if busy[j]:
-                    drain(j, book, learner, EXACT_CODE, alpha0, k0, first_status, first_d, interp, p, 0, memos,
-                          status, out, stats)
+                    drain(j, book, learner, EXACT_CODE, alpha0, k0, first_status, first_d, interp, ps, prow, 0,
+                          memos, status, out, stats)
             break
         evaluate(X0, H, FOOT, W, KS, ACC, OUT, l0, g)
         for j in range(LANES):
@@ -483,26 +486,29 @@ def exact_lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, 
                     st = finish(E, X0, H, FOOT, j, rec)
                     busy[j] = False
                     running -= 1
-                    finished(j, book, st, episode_distance(st, rec, interp, p), rec[O_STEPS], memos, stats)
+                    d = episode_distance(st, rec, interp, ps[prow[ints[B_START, j]]])
+                    finished(j, book, st, d, rec[O_STEPS], memos, stats)
 
 
-def _exact_lanes_batch(tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, p, cache_rows,
+def _exact_lanes_batch(tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, ps, prow, cache_rows,
                        table_size, status, out, stats):
     for t in nb.prange(tasks.shape[0]):
-        exact_lane_task(tasks[t, :n_task_starts[t]], learner, alpha0, k0, first_status, first_d, interp, p,
+        exact_lane_task(tasks[t, :n_task_starts[t]], learner, alpha0, k0, first_status, first_d, interp, ps, prow,
                         cache_rows, table_size, status, out, stats[t])
 
 
 _exact_lanes_batch_paper = nb.njit(cache=True, parallel=True, error_model="numpy")(_exact_lanes_batch)
 
 
-def exact_lanes_batch(learner, alpha0, k0, first_status, first_d, interp, p, status, out, cache_rows=CACHE_ROWS):
+def exact_lanes_batch(learner, alpha0, k0, first_status, first_d, interp, p, status, out, cache_rows=CACHE_ROWS,
+                      prow=None):
     """:func:`~slipadapt.kernels.learning.lifetime_batch` with the exact integrator, in lanes.
 
     Same contract as :func:`~slipadapt.kernels.lanes.lanes_batch`: every start
     needs its stored first episode; returns the work done over
     :data:`~slipadapt.kernels.lane_lifetimes.STATS` (steps are accepted stance
-    steps; no descent table).
+    steps; no descent table; ``p`` and ``prow`` as
+    :func:`~slipadapt.kernels.starts.per_start` takes them).
     """
     n = alpha0.shape[0]
     n_pairs = 1 if is_user_rule(learner) else learner[0].shape[0]
@@ -513,7 +519,8 @@ def exact_lanes_batch(learner, alpha0, k0, first_status, first_d, interp, p, sta
     if (np.asarray(first_status) < 0).any():
         raise ValueError("exact_lanes_batch needs every start's stored first episode (first_status >= 0)")
     rows = memo_rows(cache_rows, n_pairs, interp)
-    args = (tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, p, rows, capacity(rows),
+    ps, prow = per_start(p, n, prow)
+    args = (tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, ps, prow, rows, capacity(rows),
             status, out, stats)
     kernel = (compiled_for(_exact_lanes_batch, args, parallel=True) if is_user_rule(learner)
               else _exact_lanes_batch_paper)

@@ -28,6 +28,7 @@ from .learning import (
     simulate,
 )
 from .memo import clear, recall_episode, store_episode
+from .sensing import sensed
 
 LANES = 16
 """Starts in flight per task (one AVX-512 register holds 8 float64; 16 measured fastest for Euler)."""
@@ -106,8 +107,9 @@ def next_episode(j, book, starts, learner, alpha0, k0, first_status, first_d, in
             st = first_status[s]
             d = first_d[s]
         r = ints[B_PAIR, j]
-        code, a, kk, d = learning_step(learner, r, ints[B_EPISODE, j], floats[B_ALPHA, j], floats[B_STIFFNESS, j],
-                                       floats[B_D_PREV, j], st, d, interp, memory, j, no_log)
+        e = ints[B_EPISODE, j]
+        code, a, kk, d = learning_step(learner, r, e, floats[B_ALPHA, j], floats[B_STIFFNESS, j],
+                                       floats[B_D_PREV, j], st, sensed(d, interp, s, e), interp, memory, j, no_log)
         if code != CONTINUE:
             status[r, s] = code
             record_lifetime(out[r, s], ints[B_EPISODE, j], a, kk, d)
@@ -137,15 +139,18 @@ def finished(j, book, status_code, distance, steps, memos, stats):
 
 
 @_jit
-def drain(j, book, learner, integrator, alpha0, k0, first_status, first_d, interp, p, n_steps, memos, status, out,
-          stats):
+def drain(j, book, learner, integrator, alpha0, k0, first_status, first_d, interp, ps, prow, n_steps, memos, status,
+          out, stats):
     """Finish lane ``j``'s start on the scalar kernel: its current episode, then the rest of its pairs.
+
+    The start simulates with its row ``ps[prow[s]]`` of the parameters (:mod:`~slipadapt.kernels.starts`).
 
     The same steps as :func:`~slipadapt.kernels.learning.lifetime` with the
     lane's memo, written out so that the work done is counted in ``stats``.
     """
     ints, floats, memory, _ = book
     s, r, e = ints[B_START, j], ints[B_PAIR, j], ints[B_EPISODE, j]
+    p = ps[prow[s]]
     alpha, k, d_prev = floats[B_ALPHA, j], floats[B_STIFFNESS, j], floats[B_D_PREV, j]
     no_log = np.empty((0, N_LOG))
     rec = np.empty(N_OUT)
@@ -161,7 +166,8 @@ def drain(j, book, learner, integrator, alpha0, k0, first_status, first_d, inter
             stats[ST_SIMULATED_EPISODES] += 1.0
             stats[ST_SIMULATED_STEPS] += rec[O_STEPS]
             store_episode(memos, j, alpha, k, st, d, rec[O_STEPS])
-        code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, st, d, interp, memory, j, no_log)
+        code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, st, sensed(d, interp, s, e), interp,
+                                               memory, j, no_log)
         while code != CONTINUE:
             status[r, s] = code
             record_lifetime(out[r, s], e, alpha, k, d_prev)
@@ -171,5 +177,5 @@ def drain(j, book, learner, integrator, alpha0, k0, first_status, first_d, inter
             e = 0
             reset_memory(learner, memory, j)
             code, alpha, k, d_prev = learning_step(learner, r, 0, alpha0[s], k0[s], 0.0, first_status[s],
-                                                   first_d[s], interp, memory, j, no_log)
+                                                   sensed(first_d[s], interp, s, 0), interp, memory, j, no_log)
         e += 1

@@ -86,6 +86,7 @@ from .layout import (
 )
 from .learning import CACHE_ROWS, compiled_for, deal, episode_distance, is_user_rule, memo_rows
 from .memo import N_MEMO_VALUES, capacity, new_memos
+from .starts import per_start
 
 SYNC_STEPS = 64
 """Euler steps of :func:`advance` between checks for lanes that finished or lifted off (on 100
@@ -310,8 +311,8 @@ def finish_episode(S, j, dt, rec):
 
 
 @_jit
-def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, n_steps, cache_rows, table_size,
-              descent, top, fell, status, out, stats):
+def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, ps, prow, n_steps, cache_rows, table_size,
+              descents, lengths, tops, fells, status, out, stats):
     """Every lifetime (all rule pairs of ``learner``) of the given ``starts``, in lanes.
 
     Writes ``status[r, s]`` and ``out[r, s]`` for every pair r and start s in
@@ -320,9 +321,11 @@ def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, n_s
     :mod:`~slipadapt.kernels.lane_lifetimes`). ``first_d`` is
     :func:`~slipadapt.kernels.learning.first_distances`; each lane's memo holds
     ``cache_rows`` episodes in a hash table of ``table_size``
-    (:func:`~slipadapt.kernels.memo.capacity`). ``descent``, ``top`` and
-    ``fell`` are :func:`~slipadapt.kernels.descent.descent_table` of ``p``:
-    each new episode starts at its first touchdown.
+    (:func:`~slipadapt.kernels.memo.capacity`). Start s simulates with row
+    ``ps[prow[s]]`` of the parameters (:mod:`~slipadapt.kernels.starts`);
+    ``descents[q, :lengths[q]]``, ``tops[q]`` and ``fells[q]`` are
+    :func:`~slipadapt.kernels.descent.descent_table` of row q: each new
+    episode starts at its first touchdown.
 
     The learning step needs only an episode's status and D, so a lane keeps
     just those (and the memo stores just those): no record is copied, and the
@@ -337,7 +340,7 @@ def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, n_s
     book = new_book(starts)
     ints, floats, _, queue = book
     no_log = np.empty((0, N_LOG))
-    l0, g, dt = p[P_REST_LENGTH], p[P_GRAVITY], p[P_DT]
+    l0, g, dt = ps[0, P_REST_LENGTH], ps[0, P_GRAVITY], ps[0, P_DT]
     n_steps_f = float(n_steps)
     running = 0
     while True:
@@ -346,8 +349,9 @@ def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, n_s
                 continue
             if next_episode(j, book, starts, learner, alpha0, k0, first_status, first_d, interp, memos, no_log,
                             status, out, stats):
-                start_episode(S, j, floats[B_ALPHA, j], floats[B_STIFFNESS, j], p)
-                skipped[j] = skip_descent(S, j, descent, top, fell, n_steps)
+                q = prow[ints[B_START, j]]
+                start_episode(S, j, floats[B_ALPHA, j], floats[B_STIFFNESS, j], ps[q])
+                skipped[j] = skip_descent(S, j, descents[q, :lengths[q]], tops[q], fells[q], n_steps)
                 busy[j] = True
                 running += 1
         if running == 0:
@@ -355,8 +359,8 @@ def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, n_s
         if queue[0] == starts.shape[0] and running < DRAIN_LANES:
             for j in range(LANES):
                 if busy[j]:
-                    drain(j, book, learner, EULER_CODE, alpha0, k0, first_status, first_d, interp, p, n_steps,
-                          memos, status, out, stats)
+                    drain(j, book, learner, EULER_CODE, alpha0, k0, first_status, first_d, interp, ps, prow,
+                          n_steps, memos, status, out, stats)
             break
         advance(S, SYNC_STEPS, l0, g, dt, n_steps_f)
         fly_all(S, busy, g, dt, n_steps_f)
@@ -366,21 +370,22 @@ def lane_task(starts, learner, alpha0, k0, first_status, first_d, interp, p, n_s
                 busy[j] = False
                 running -= 1
                 stats[ST_DESCENT_STEPS] += skipped[j]
-                finished(j, book, st, episode_distance(st, rec, interp, p), rec[O_STEPS], memos, stats)
+                d = episode_distance(st, rec, interp, ps[prow[ints[B_START, j]]])
+                finished(j, book, st, d, rec[O_STEPS], memos, stats)
 
 
-def _lanes_batch(tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, p, n_steps, cache_rows,
-                 table_size, descent, top, fell, status, out, stats):
+def _lanes_batch(tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, ps, prow, n_steps,
+                 cache_rows, table_size, descents, lengths, tops, fells, status, out, stats):
     for t in nb.prange(tasks.shape[0]):
-        lane_task(tasks[t, :n_task_starts[t]], learner, alpha0, k0, first_status, first_d, interp, p, n_steps,
-                  cache_rows, table_size, descent, top, fell, status, out, stats[t])
+        lane_task(tasks[t, :n_task_starts[t]], learner, alpha0, k0, first_status, first_d, interp, ps, prow, n_steps,
+                  cache_rows, table_size, descents, lengths, tops, fells, status, out, stats[t])
 
 
 _lanes_batch_paper = nb.njit(cache=True, parallel=True, error_model="numpy")(_lanes_batch)
 
 
 def lanes_batch(learner, alpha0, k0, first_status, first_d, interp, p, n_steps, status, out,
-                cache_rows=CACHE_ROWS):
+                cache_rows=CACHE_ROWS, prow=None):
     """Drop-in for :func:`~slipadapt.kernels.learning.lifetime_batch` with Euler that simulates in lanes.
 
     The starts are dealt round-robin into :data:`~slipadapt.kernels.learning.TASKS`
@@ -391,7 +396,9 @@ def lanes_batch(learner, alpha0, k0, first_status, first_d, interp, p, n_steps, 
     when its task drained to the scalar kernel counts once, with the scalar
     kernel's steps. Unlike the scalar kernel, every start needs its stored
     first episode (``first_status`` ≥ 0), as
-    :class:`slipadapt.simulation.engine.FirstEpisodes` provides.
+    :class:`slipadapt.simulation.engine.FirstEpisodes` provides. ``p`` and
+    ``prow`` are as :func:`~slipadapt.kernels.starts.per_start` takes them;
+    each distinct row gets its own descent table.
     """
     n = alpha0.shape[0]
     n_pairs = 1 if is_user_rule(learner) else learner[0].shape[0]
@@ -401,11 +408,24 @@ def lanes_batch(learner, alpha0, k0, first_status, first_d, interp, p, n_steps, 
         return dict(zip(STATS, stats.sum(axis=0).tolist()))
     if (np.asarray(first_status) < 0).any():
         raise ValueError("lanes_batch needs every start's stored first episode (first_status >= 0)")
-    descent, top, fell = descent_table(p, n_steps)
+    ps, prow = per_start(p, n, prow)
+    descents, lengths, tops, fells = descent_tables(ps, n_steps)
     rows = memo_rows(cache_rows, n_pairs, interp)
-    args = (tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, p, int(n_steps), rows,
-            capacity(rows), descent, top, fell, status, out, stats)
+    args = (tasks, n_task_starts, learner, alpha0, k0, first_status, first_d, interp, ps, prow, int(n_steps), rows,
+            capacity(rows), descents, lengths, tops, fells, status, out, stats)
     kernel = compiled_for(_lanes_batch, args, parallel=True) if is_user_rule(learner) else _lanes_batch_paper
     with nb.parallel_chunksize(1):
         kernel(*args)
     return dict(zip(STATS, stats.sum(axis=0).tolist()))
+
+
+def descent_tables(ps: np.ndarray, n_steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`~slipadapt.kernels.descent.descent_table` of every row of ``ps``, stacked: (tables padded to
+    the longest, each table's length, tops, whether each fell)."""
+    made = [descent_table(ps[q], n_steps) for q in range(ps.shape[0])]
+    lengths = np.array([table.shape[0] for table, _, _ in made], np.int64)
+    tables = np.zeros((len(made), int(lengths.max()), 4))
+    for q, (table, _, _) in enumerate(made):
+        tables[q, :table.shape[0]] = table
+    return (tables, lengths, np.array([top for _, top, _ in made], np.int64),
+            np.array([fell for _, _, fell in made], np.bool_))

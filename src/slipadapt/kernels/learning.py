@@ -88,6 +88,8 @@ from .layout import (
     R_R5,
 )
 from .memo import N_MEMO_VALUES, capacity, clear, new_memos, recall_episode, store_episode
+from .sensing import sensed
+from .starts import per_start
 
 RAD_TO_DEG = 180.0 / math.pi
 
@@ -128,12 +130,18 @@ def episode_distance(status, rec, interp, p):
 
 
 @_jit
-def first_distances(first_status, first_rec, interp, p):
-    """D (m) of every start's stored first episode."""
+def _first_distances(first_status, first_rec, interp, ps, prow):
     d = np.empty(first_status.shape[0])
     for s in range(d.shape[0]):
-        d[s] = episode_distance(first_status[s], first_rec[s], interp, p)
+        d[s] = episode_distance(first_status[s], first_rec[s], interp, ps[prow[s]])
     return d
+
+
+def first_distances(first_status, first_rec, interp, p, prow=None):
+    """D (m) of every start's stored first episode (``p`` and ``prow`` as
+    :func:`~slipadapt.kernels.starts.per_start` takes them)."""
+    ps, prow = per_start(p, first_status.shape[0], prow)
+    return _first_distances(first_status, first_rec, interp, ps, prow)
 
 
 @_jit_inline
@@ -361,16 +369,18 @@ def record_lifetime(out, e, alpha, k, distance):
 
 @_jit
 def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_status, first_d, memory, memos, j,
-             out, log):
-    """Run the lifetime of rule pair ``r`` of ``learner`` from (α0 in degrees, k0 in N/m); return a
-    :class:`LifetimeEnd` code.
+             out, log, s):
+    """Run the lifetime of rule pair ``r`` of ``learner`` from start ``s`` at (α0 in degrees, k0 in N/m);
+    return a :class:`LifetimeEnd` code.
 
     ``integrator`` is an integrator code. If ``first_status`` ≥ 0 the first
     episode is not run but taken as (``first_status``, ``first_d``), since
     every lifetime starts with its baseline episode. ``memos``
     (:func:`~slipadapt.kernels.memo.new_memos`) and ``j`` are the episode memo
     to use, and row ``j`` of ``memory`` the user rule's slots, zeroed first. ``out`` (length N_LIFE) receives the
-    outcome; ``log`` (max_episodes × N_LOG, or 0 rows for none) one row per episode.
+    outcome; ``log`` (max_episodes × N_LOG, or 0 rows for none) one row per episode. The learner
+    sees each D through the sensing noise of ``interp`` (:func:`~slipadapt.kernels.sensing.sensed`,
+    keyed on ``s``), so the log and the record hold the D it saw.
     """
     rec = np.empty(N_OUT)
     alpha = alpha0
@@ -383,16 +393,16 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
             distance = first_d
         else:
             status, distance = memo_episode(integrator, alpha, k, interp, p, n_steps, rec, memos, j)
-        code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp,
-                                               memory, j, log)
+        code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, status,
+                                               sensed(distance, interp, s, e), interp, memory, j, log)
         if code != CONTINUE:
             record_lifetime(out, e, alpha, k, d_prev)
             return code
     return _EXHAUSTED
 
 
-def _lifetime_batch(tasks, n_task_starts, learner, integrator, alpha0, k0, first_status, first_d, interp, p,
-                    n_steps, rows, table_size, status, out):
+def _lifetime_batch(tasks, n_task_starts, learner, integrator, alpha0, k0, first_status, first_d, interp, ps,
+                    prow, n_steps, rows, table_size, status, out):
     no_log = np.empty((0, N_LOG))
     n_pairs = rule_pairs(learner)
     for t in nb.prange(tasks.shape[0]):
@@ -402,10 +412,11 @@ def _lifetime_batch(tasks, n_task_starts, learner, integrator, alpha0, k0, first
         memory = np.zeros((1, MEMORY_SLOTS))
         for i in range(n_task_starts[t]):
             s = tasks[t, i]
+            p = ps[prow[s]]
             clear(memos, 0)
             for r in range(n_pairs):
                 status[r, s] = lifetime(learner, r, integrator, alpha0[s], k0[s], interp, p, n_steps,
-                                        first_status[s], first_d[s], memory, memos, 0, out[r, s], no_log)
+                                        first_status[s], first_d[s], memory, memos, 0, out[r, s], no_log, s)
 
 
 CACHE_ROWS = 1 << 15
@@ -467,20 +478,23 @@ def is_user_rule(learner) -> bool:
 
 
 def lifetime_batch(learner, integrator, alpha0, k0, first_status, first_d, interp, p, n_steps, status, out,
-                   cache_rows=CACHE_ROWS):
+                   cache_rows=CACHE_ROWS, prow=None):
     """Run every (rule pair r, start s) lifetime of ``learner`` in parallel: the scalar reference engine.
 
     The starts are ``alpha0[s], k0[s]`` with their stored first episodes
     (``first_status``, ``first_d``: status and D); ``integrator`` is an
     integrator code. ``status`` (int64, (n_pairs, n_starts)) and ``out``
-    (float64, (n_pairs, n_starts, N_LIFE)) receive the results. Each task
+    (float64, (n_pairs, n_starts, N_LIFE)) receive the results. ``p`` is one
+    parameter array, or rows of them with ``prow`` giving each start's
+    (:func:`~slipadapt.kernels.starts.per_start`). Each task
     writes only its own cells and the memo cannot change a result, so results
     do not depend on the number of threads, the tasks or ``cache_rows``.
     """
     n_pairs = 1 if is_user_rule(learner) else learner[0].shape[0]
     tasks, n_task_starts = deal(alpha0.shape[0])
     rows = memo_rows(cache_rows, n_pairs, interp)
-    args = (tasks, n_task_starts, learner, int(integrator), alpha0, k0, first_status, first_d, interp, p,
+    ps, prow = per_start(p, alpha0.shape[0], prow)
+    args = (tasks, n_task_starts, learner, int(integrator), alpha0, k0, first_status, first_d, interp, ps, prow,
             int(n_steps), rows, capacity(rows), status, out)
     kernel = (compiled_for(_lifetime_batch, args, parallel=True) if is_user_rule(learner)
               else _lifetime_batch_paper)
@@ -488,13 +502,15 @@ def lifetime_batch(learner, integrator, alpha0, k0, first_status, first_d, inter
         kernel(*args)
 
 
-def run_lifetime_kernel(learner, integrator, alpha0, k0, interp, p, n_steps, out, log):
+def run_lifetime_kernel(learner, integrator, alpha0, k0, interp, p, n_steps, out, log, start=0):
     """One lifetime of ``learner`` (its first rule pair) from (α0, k0), first episode included, with no memo.
+
+    ``start`` is the index of the start the sensing noise of ``interp`` is keyed on.
 
     Writes the record ``out`` and the per-episode ``log``; returns the :class:`LifetimeEnd` code.
     """
     memos = new_memos(1, 0, N_MEMO_VALUES, capacity(0))
     args = (learner, 0, int(integrator), float(alpha0), float(k0), interp, p, int(n_steps), -1, 0.0,
-            np.zeros((1, MEMORY_SLOTS)), memos, 0, out, log)
+            np.zeros((1, MEMORY_SLOTS)), memos, 0, out, log, int(start))
     kernel = compiled_for(lifetime.py_func, args) if is_user_rule(learner) else lifetime
     return kernel(*args)

@@ -176,9 +176,15 @@ class Interpretation:
         diff = [f"{k}={v}" for k, v in mine.items() if base[k] != v]
         return ", ".join(diff) if diff else "literal reading"
 
-    def as_array(self) -> np.ndarray:
-        """Flat float64 form for the kernels (slots I_* of :mod:`slipadapt.kernels.layout`)."""
-        return np.array([float(getattr(self, name)) for name in INTERPRETATION_FIELDS])
+    def as_array(self, sense_sigma: float = 0.0, sense_seed: int = 0) -> np.ndarray:
+        """Flat float64 form for the kernels (slots I_* of :mod:`slipadapt.kernels.layout`).
+
+        The fields are followed by two slots the kernels read next to them: the
+        σ (m) and seed of noise on the D the learner sees
+        (:class:`slipadapt.model.noise.Sensing`), none by default.
+        """
+        return np.array([float(getattr(self, name)) for name in INTERPRETATION_FIELDS]
+                        + [float(sense_sigma), float(sense_seed)])
 
 
 _ENUMS = {e.__name__: e for e in (FirstDelta, ZeroDelta, Eq1Denominator, AmountPairing, AngleUnit,

@@ -177,6 +177,12 @@ SEED = Range("--seed", 0, 2**32 - 1, "", "numpy's seeds are non-negative; 32 bit
 CHUNK_PAIRS = Range("--chunk-pairs", 1, N_PAIRS, "", "pairs per chunk, at most all 640,000", integer=True)
 WORKERS = Range("--workers", 1, 1024, "", "local worker processes", integer=True)
 CALIBRATE_FULL = Range("--full", 0, 100, "", "readings to check with full sweeps", integer=True)
+HEIGHT_SIGMA = Range("height sigma", 0.0, 0.25, "m", "start apex height noise; the issue's 1 and 5 cm; at most a "
+                     "quarter of the paper's 1 m start height")
+SPEED_SIGMA = Range("speed sigma", 0.0, 2.5, "m/s", "start forward speed noise; the issue's 0.1 and 0.5 m/s; at "
+                    "most half the paper's 5 m/s")
+SENSE_SIGMA = Range("sensing sigma", 0.0, 1000.0, "m", "noise on the D the learner sees; the issue's 0.1 and 1 m")
+SEEDS = Range("--seeds", 1, 1000, "", "seeds of each noisy condition; the issue asks for at least 10", integer=True)
 
 # ---------------------------------------------------------------- work
 

@@ -29,11 +29,24 @@ from ..kernels.euler import euler_batch
 from ..kernels.exact import exact_batch
 from ..kernels.exact_lanes import exact_lanes_batch
 from ..kernels.lanes import lanes_batch
-from ..kernels.layout import L_ALPHA, L_DISTANCE, L_EPISODES, L_STIFFNESS, N_LIFE, N_OUT, N_RULE, O_DISTANCE, O_STEPS
+from ..kernels.layout import (
+    L_ALPHA,
+    L_DISTANCE,
+    L_EPISODES,
+    L_STIFFNESS,
+    N_LIFE,
+    N_OUT,
+    N_RULE,
+    O_DISTANCE,
+    O_STEPS,
+    P_VX0,
+    P_Y0,
+)
 from ..kernels.learning import CACHE_ROWS, first_distances, lifetime_batch
 from ..model.grid import Grid
 from ..model.integrators import DEFAULT_INTEGRATOR, EULER, INTEGRATORS, check_integrator
 from ..model.interpretation import Distance, Interpretation
+from ..model.noise import Sensing
 from ..model.params import SLIPParams
 from ..model.rules import RuleSet
 from ..model.status import EpisodeEnd, LifetimeEnd
@@ -57,6 +70,11 @@ class FirstEpisodes:
 
     ``alpha0`` (°) and ``stiffness0`` (N/m) are the starts, ``status`` their
     :class:`EpisodeEnd` codes; ``grid`` is set when the starts are a grid's.
+    ``apex`` is None when every episode starts at the apex state of
+    ``params`` (§2.1), or an (n, 2) array of each start's own apex height y0
+    (m) and forward speed vx0 (m/s) (start-state noise,
+    :class:`~slipadapt.model.noise.StartNoise`), which all of that start's
+    episodes begin from.
     """
 
     alpha0: np.ndarray
@@ -66,27 +84,49 @@ class FirstEpisodes:
     params: SLIPParams
     integrator: str
     grid: Grid | None = None
+    apex: np.ndarray | None = field(default=None, repr=False)
 
     @classmethod
     def at(cls, alpha0: np.ndarray, stiffness0: np.ndarray, params: SLIPParams,
-           integrator: str = DEFAULT_INTEGRATOR, grid: Grid | None = None) -> "FirstEpisodes":
-        """Simulate one episode from each start (α0[i] in degrees, k0[i] in N/m), in parallel."""
+           integrator: str = DEFAULT_INTEGRATOR, grid: Grid | None = None,
+           apex: np.ndarray | None = None) -> "FirstEpisodes":
+        """Simulate one episode from each start (α0[i] in degrees, k0[i] in N/m), in parallel, from the
+        apex state of ``params`` or each start's row of ``apex`` (y0 in m, vx0 in m/s)."""
         integrator = check_integrator(integrator)
         alpha0 = np.ascontiguousarray(alpha0, dtype=np.float64)
         stiffness0 = np.ascontiguousarray(stiffness0, dtype=np.float64)
+        if apex is not None:
+            apex = np.array(apex, dtype=np.float64)
+            if apex.shape != (alpha0.size, 2) or not np.isfinite(apex).all():
+                raise InputError(f"apex must hold a finite (y0, vx0) for each of the {alpha0.size} starts")
+            apex.setflags(write=False)
         status = np.empty(alpha0.size, np.int64)
         record = np.empty((alpha0.size, N_OUT))
+        first = cls(alpha0, stiffness0, status, record, params, integrator, grid, apex)
+        ps, prow = first.start_params()
         if integrator == EULER:
-            euler_batch(alpha0, stiffness0, params.as_array(), params.n_steps, status, record)
+            euler_batch(alpha0, stiffness0, ps, params.n_steps, status, record, prow)
         else:
-            exact_batch(alpha0, stiffness0, params.as_array(), status, record)
-        return cls(alpha0, stiffness0, status, record, params, integrator, grid)
+            exact_batch(alpha0, stiffness0, ps, status, record, prow)
+        return first
 
     @classmethod
-    def run(cls, grid: Grid, params: SLIPParams, integrator: str = DEFAULT_INTEGRATOR) -> "FirstEpisodes":
-        """Simulate the grid's starts once (the §3.1 baseline episodes)."""
+    def run(cls, grid: Grid, params: SLIPParams, integrator: str = DEFAULT_INTEGRATOR,
+            apex: np.ndarray | None = None) -> "FirstEpisodes":
+        """Simulate the grid's starts once (the §3.1 baseline episodes), from ``apex`` as in :meth:`at`."""
         alpha0, k0 = grid.pairs()
-        return cls.at(alpha0, k0, params, integrator, grid)
+        return cls.at(alpha0, k0, params, integrator, grid, apex)
+
+    def start_params(self) -> tuple[np.ndarray, np.ndarray]:
+        """The kernels' form of the starts' parameters: distinct rows and each start's row
+        (:mod:`slipadapt.kernels.starts`); one row, the paper's, when ``apex`` is None."""
+        p = self.params.as_array()
+        if self.apex is None:
+            return p[None, :], np.zeros(self.alpha0.size, np.int64)
+        states, prow = np.unique(self.apex, axis=0, return_inverse=True)
+        ps = np.repeat(p[None, :], states.shape[0], axis=0)
+        ps[:, P_Y0], ps[:, P_VX0] = states[:, 0], states[:, 1]
+        return ps, prow.reshape(-1).astype(np.int64)
 
     @property
     def stable(self) -> np.ndarray:
@@ -96,7 +136,8 @@ class FirstEpisodes:
     def distances(self, interpretation: Interpretation) -> np.ndarray:
         """D (m) of each first episode as the learner measures it (the interpretation's choice 7)."""
         check_reading(interpretation, self.integrator)
-        return first_distances(self.status, self.record, interpretation.as_array(), self.params.as_array())
+        ps, prow = self.start_params()
+        return first_distances(self.status, self.record, interpretation.as_array(), ps, prow)
 
     def baseline(self) -> BaselineMap:
         """These episodes as the baseline map of §3.1 (Fig. 3); needs the starts of a grid."""
@@ -199,13 +240,16 @@ class LifetimeOutcomes:
 
 
 def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation, engine: str = "lanes",
-                  cache_rows: int = CACHE_ROWS) -> LifetimeOutcomes:
+                  cache_rows: int = CACHE_ROWS, sensing: Sensing | None = None) -> LifetimeOutcomes:
     """Run the lifetimes of every rule pair of ``learner`` from every start of ``first`` (§2.2).
 
     ``learner`` is a :class:`RulePairs` or a :class:`~slipadapt.simulation.userrule.UserRule`.
-    The integrator and the model constants are those of ``first``. ``engine``
-    is one of :data:`ENGINES`; all give the same results. ``cache_rows``
-    bounds each start's episode memo, which cannot change a result.
+    The integrator, the model constants and the start states are those of
+    ``first``. ``engine`` is one of :data:`ENGINES`; all give the same
+    results. ``cache_rows`` bounds each start's episode memo, which cannot
+    change a result. ``sensing`` puts noise on the D the learner sees
+    (:mod:`slipadapt.kernels.sensing`); the episodes, and so the memo, are
+    unchanged, and the lifetime's recorded D is the one it saw.
     """
     from .userrule import UserRule, run_guarded
 
@@ -221,8 +265,10 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
     n_starts = first.alpha0.size
     status = np.empty((n_pairs, n_starts), np.int64)
     out = np.empty((n_pairs, n_starts, N_LIFE))
-    interp, p = interpretation.as_array(), first.params.as_array()
-    first_d = first_distances(first.status, first.record, interp, p)
+    interp = (interpretation.as_array() if sensing is None
+              else interpretation.as_array(sensing.sigma, sensing.seed))
+    p, prow = first.start_params()
+    first_d = first_distances(first.status, first.record, interp, p, prow)
     lanes = engine == "lanes" and interpretation.distance is not Distance.PATH_LENGTH
     stats = {}
 
@@ -230,14 +276,14 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
         nonlocal stats
         if lanes and first.integrator == EULER:
             stats = lanes_batch(kernel_learner, first.alpha0, first.stiffness0, first.status, first_d, interp, p,
-                                first.params.n_steps, status, out, cache_rows=cache_rows)
+                                first.params.n_steps, status, out, cache_rows=cache_rows, prow=prow)
         elif lanes:
             stats = exact_lanes_batch(kernel_learner, first.alpha0, first.stiffness0, first.status, first_d, interp,
-                                      p, status, out, cache_rows=cache_rows)
+                                      p, status, out, cache_rows=cache_rows, prow=prow)
         else:
             lifetime_batch(kernel_learner, INTEGRATORS[first.integrator].code, first.alpha0, first.stiffness0,
                            first.status, first_d, interp, p, first.params.n_steps, status, out,
-                           cache_rows=cache_rows)
+                           cache_rows=cache_rows, prow=prow)
 
     if isinstance(learner, UserRule):
         run_guarded(learner, run)

@@ -25,6 +25,7 @@ from ..kernels.layout import (
 from ..kernels.learning import run_lifetime_kernel
 from ..model.integrators import DEFAULT_INTEGRATOR, INTEGRATORS, check_integrator
 from ..model.interpretation import Interpretation
+from ..model.noise import Sensing
 from ..model.params import SLIPParams, check_alpha, check_stiffness
 from ..model.rules import RuleSet
 from ..model.status import LifetimeEnd
@@ -57,16 +58,21 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
                  stiffness_rule: RuleSet | str | None = None,
                  interpretation: Interpretation | None = None,
                  params: SLIPParams | None = None, integrator: str = DEFAULT_INTEGRATOR,
-                 rule: UserRule | None = None) -> LifetimeResult:
+                 rule: UserRule | None = None, sensing: Sensing | None = None, start: int = 0) -> LifetimeResult:
     """Run one lifetime from (α in degrees, k in N/m), adapting α and/or k (§2.2, §3.2–3.4).
 
     The learner is the paper's ``angle_rule`` and/or ``stiffness_rule``, or a
     user's ``rule`` (:func:`~slipadapt.simulation.userrule.load_rule_file`);
     with none of them it is the non-learning SLIP of §3.1 repeated.
+    ``sensing`` puts noise on the D the learner sees, drawn as for start
+    number ``start`` of a batch (:mod:`slipadapt.kernels.sensing`); the log
+    then holds the D it saw.
     """
     alpha_deg = check_alpha(alpha_deg)
     stiffness = check_stiffness(stiffness)
     integrator = check_integrator(integrator)
+    if isinstance(start, bool) or not isinstance(start, (int, np.integer)) or not 0 <= start < 2**53:
+        raise InputError(f"start must be a whole number from 0 to 2**53 - 1, got {str(start)[:40]}")
     angle_rule, stiffness_rule = check_learner(angle_rule, stiffness_rule, rule)
     interp = Interpretation() if interpretation is None else interpretation
     if not interp.alpha_min <= alpha_deg <= interp.alpha_max:
@@ -81,7 +87,9 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
 
     def run():
         end.append(run_lifetime_kernel(learner, INTEGRATORS[integrator].code, alpha_deg, stiffness,
-                                       interp.as_array(), params.as_array(), params.n_steps, out, log))
+                                       interp.as_array() if sensing is None
+                                       else interp.as_array(sensing.sigma, sensing.seed),
+                                       params.as_array(), params.n_steps, out, log, start))
 
     if rule is not None:
         run_guarded(rule, run)
