@@ -11,11 +11,19 @@ import numpy as np
 import pytest
 
 from slipadapt.errors import InputError
-from slipadapt.experiments.robustness import CLAIMS, baseline_convergence, claims, rank_correlations, run_robustness
-from slipadapt.model.conditions import AVAILABLE, CONDITIONS, parse_conditions, parse_readings
+from slipadapt.experiments.robustness import (
+    CLAIMS,
+    baseline_convergence,
+    claims,
+    rank_correlations,
+    run_robustness,
+    spread,
+)
+from slipadapt.model.conditions import CONDITIONS, condition, parse_conditions, parse_readings
 from slipadapt.model.grid import Grid
 from slipadapt.model.rules import RuleSet
 from slipadapt.results.combine import Combination
+from slipadapt.results.sweep import load_sweep
 
 SCRIPT = shutil.which("slipadapt", path=str(Path(sys.executable).parent))
 GRID = Grid(n_alpha=3, n_stiffness=3)
@@ -26,14 +34,34 @@ def test_condition_names_and_parameters_are_the_issues():
                                 "speed-0.1", "speed-0.5", "sense-0.1m", "sense-1m"]
     assert CONDITIONS["euler-0.1ms"].params().n_steps == 100_000
     assert CONDITIONS["height-5cm"].height_sigma == 0.05 and CONDITIONS["sense-1m"].sense_sigma == 1.0
-    assert AVAILABLE == ("paper", "euler-0.5ms", "euler-0.1ms", "exact")
+    assert [n for n, c in CONDITIONS.items() if c.noisy] == ["height-1cm", "height-5cm", "speed-0.1", "speed-0.5",
+                                                            "sense-0.1m", "sense-1m"]
+
+
+def test_conditions_with_other_numbers():
+    assert condition("euler-0.2ms").dt == pytest.approx(0.0002)
+    assert condition("height-2cm").height_sigma == pytest.approx(0.02)
+    assert condition("speed-0.25").speed_sigma == 0.25 and condition("sense-0.5m").sense_sigma == 0.5
+    assert condition("sense-0m").noisy is False
+    assert condition("height-1cm") is CONDITIONS["height-1cm"]
 
 
 @pytest.mark.parametrize("text, match", [("paper,nope", "unknown condition"), ("", "at least one"),
-                                         ("exact,exact", "once"), ("paper,sense-1m", "not built yet")])
+                                         ("exact,exact", "once"), ("sense--1m", "σ must be >= 0"),
+                                         ("height--0.5cm", "σ must be >= 0"), ("euler-0ms", "must be > 0"),
+                                         ("euler--1ms", "must be > 0"), ("speed-x", "not a number"),
+                                         ("height-90cm", "height sigma"), ("euler-100ms", "time step")])
 def test_bad_conditions_are_refused(text, match):
     with pytest.raises(InputError, match=match):
         parse_conditions(text)
+
+
+def test_spread_is_a_t_interval_of_the_mean():
+    s = spread([1.0, 2.0, 3.0, 4.0])
+    assert s["mean"] == 2.5 and s["min"] == 1.0 and s["max"] == 4.0 and s["n"] == 4
+    half = 3.182446305284263 * np.std([1, 2, 3, 4], ddof=1) / 2  # t(0.975, 3)
+    assert s["ci95"] == pytest.approx([2.5 - half, 2.5 + half])
+    assert spread([7.0])["ci95"] is None and spread([])["mean"] is None
 
 
 def test_readings():
@@ -133,7 +161,11 @@ def test_paper_condition_runs_first_even_when_not_asked_for(tmp_path):
 
 @pytest.mark.parametrize("args, needle", [
     (["--conditions", "paper,nope"], "unknown condition"),
-    (["--conditions", "height-1cm"], "not built yet"),
+    (["--conditions", "sense--0.1m"], "σ must be >= 0"),
+    (["--conditions", "euler-0ms"], "must be > 0"),
+    (["--seeds", "0"], "--seeds"),
+    (["--seeds", "-3"], "--seeds"),
+    (["--workers", "0"], "--workers"),
     (["--readings", "x"], "unknown reading"),
     (["--n-alpha", "0"], "n-alpha"),
 ])
@@ -184,10 +216,12 @@ def test_verdict_tells_reproduction_gaps_from_robustness_failures():
 def test_reproduce_with_robustness_adds_its_section(tmp_path):
     from slipadapt.study.reproduce import reproduce
 
-    timings = reproduce(tmp_path, grid=Grid(n_alpha=2, n_stiffness=2), calibrate=False, robustness=True)
+    timings = reproduce(tmp_path, grid=Grid(n_alpha=2, n_stiffness=2), calibrate=False, robustness=True,
+                        robustness_seeds=2)
     assert "robustness" in timings
     text = (tmp_path / "report.md").read_text()
-    assert "do the conclusions survive other integrators" in text and "literal/exact" in text
+    assert "do the conclusions survive other integrators" in text and "default/exact" in text
+    assert "default/sense-1m" in text and "2 seeds" in text
     assert (tmp_path / "robustness" / "maps_default.png").exists()
 
 
@@ -221,6 +255,91 @@ def test_conditions_are_bit_identical_across_thread_counts(condition):
     numba.set_num_threads(1)
     try:
         one = run_lifetimes(learner, first, READINGS["literal"])
+    finally:
+        numba.set_num_threads(old)
+    for name in ("end", "episodes", "alpha", "stiffness"):
+        np.testing.assert_array_equal(getattr(one, name), getattr(many, name))
+
+
+@pytest.fixture(scope="module")
+def noisy(tmp_path_factory):
+    out = tmp_path_factory.mktemp("noisy")
+    return out, run_robustness(out, parse_conditions("paper,height-5cm,sense-1m"), ["default"],
+                               Grid(n_alpha=4, n_stiffness=3), convergence=False, seeds=3)
+
+
+def _without_volatile(summary):
+    return {k: v for k, v in summary.items() if k not in ("created_utc", "seconds")}
+
+
+def test_noisy_conditions_report_their_spread_over_seeds(noisy):
+    out, result = noisy
+    by = {c["name"]: c for c in result["conditions"]}
+    assert by["paper"]["seeds"] is None
+    for name in ("height-5cm", "sense-1m"):
+        c = by[name]
+        assert c["seeds"] == 3 and len(c["per_seed"]) == 3 and [s["seed"] for s in c["per_seed"]] == [0, 1, 2]
+        fig7 = c["spread"]["fig7_success_rate"]
+        assert fig7["mean"] == pytest.approx(c["fig7_success_rate"])
+        assert fig7["ci95"][0] <= fig7["mean"] <= fig7["ci95"][1] and fig7["min"] <= fig7["mean"] <= fig7["max"]
+        assert c["baseline_stable"] == pytest.approx(np.mean([s["baseline_stable"] for s in c["per_seed"]]))
+        assert all(c["claims"][k] == (c["claims_seeds"][k] == 3) for k in CLAIMS)
+        for seed in range(3):
+            assert (out / "default" / name / f"seed-{seed}" / "condition.json").exists()
+        assert json.loads((out / "default" / name / "condition.json").read_text())["seeds"] == 3
+    # the start states are drawn, so the baseline changes; sensing noise leaves the baseline alone
+    assert len({s["baseline_stable"] for s in by["sense-1m"]["per_seed"]}) == 1
+    assert by["sense-1m"]["baseline_stable"] == by["paper"]["baseline_stable"]
+
+
+def test_a_noisy_run_is_reproduced_from_its_seed(noisy, tmp_path):
+    out, result = noisy
+    again = run_robustness(tmp_path, parse_conditions("height-5cm,sense-1m"), ["default"],
+                           Grid(n_alpha=4, n_stiffness=3), convergence=False, seeds=3)
+    mine = {c["name"]: c for c in result["conditions"]}
+    for c in again["conditions"]:
+        assert _without_volatile(c) == _without_volatile(mine[c["name"]])
+        for seed in range(3):
+            for part in ("sweep-angle", "sweep-stiffness"):
+                a = load_sweep(out / "default" / c["name"] / f"seed-{seed}" / part)
+                b = load_sweep(tmp_path / "default" / c["name"] / f"seed-{seed}" / part)
+                for name in ("end", "episodes", "alpha", "stiffness"):
+                    np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_seeds_give_different_runs(noisy):
+    _, result = noisy
+    runs = {c["name"]: c["per_seed"] for c in result["conditions"] if c["seeds"]}
+    assert len({(s["baseline_stable"], s["fig7_success_rate"]) for s in runs["height-5cm"]}) > 1
+
+
+def test_workers_give_the_same_results(noisy, tmp_path):
+    out, result = noisy
+    parallel = run_robustness(tmp_path, parse_conditions("paper,height-5cm,sense-1m"), ["default"],
+                              Grid(n_alpha=4, n_stiffness=3), convergence=False, seeds=3, workers=2)
+    assert [_without_volatile(c) for c in parallel["conditions"]] == \
+        [_without_volatile(c) for c in result["conditions"]]
+    assert parallel["verdict"] == result["verdict"]
+
+
+@pytest.mark.parametrize("condition", ["height-5cm", "speed-0.5", "sense-1m"])
+def test_noisy_conditions_are_bit_identical_across_thread_counts(condition):
+    import numba
+
+    from slipadapt.model.conditions import READINGS
+    from slipadapt.model.rules import all_rule_sets, rules_array
+    from slipadapt.simulation.engine import FirstEpisodes, RulePairs, run_lifetimes
+
+    cond, grid = CONDITIONS[condition], Grid(n_alpha=5, n_stiffness=4)
+    noise = cond.start_noise(7)
+    first = FirstEpisodes.run(grid, cond.params(), cond.integrator,
+                              None if noise is None else noise.draw(grid.size, cond.params()))
+    learner = RulePairs.one_parameter("angle", rules_array(all_rule_sets()[::40]))
+    many = run_lifetimes(learner, first, READINGS["default"], sensing=cond.sensing(7))
+    old = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        one = run_lifetimes(learner, first, READINGS["default"], sensing=cond.sensing(7))
     finally:
         numba.set_num_threads(old)
     for name in ("end", "episodes", "alpha", "stiffness"):

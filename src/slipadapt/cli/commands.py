@@ -15,6 +15,7 @@ import click
 from ..errors import InputError, SlipadaptError, quote
 from ..experiments.distributed import check_scheduler_address
 from ..model import limits
+from ..model.conditions import CONDITIONS, DEFAULT_READINGS
 from ..model.interpretation import DEFAULT
 from ..model.rules import all_rule_sets
 from .options import (
@@ -39,6 +40,7 @@ from .options import (
 N_RULE_SETS = len(all_rule_sets())
 """Rule sets of one parameter (§2.2: 800)."""
 SWEEP_CHUNK = 100
+ALL_CONDITIONS = tuple(CONDITIONS)
 """Rule sets per kernel call of a sweep (:func:`~slipadapt.experiments.sweep.run_sweep`'s ``chunk_rules``)."""
 SEARCH_ROW = 800
 """Most pairs of one search job made of several chunks (one angle rule's row, :mod:`slipadapt.experiments.search`)."""
@@ -262,14 +264,19 @@ def _readings(ctx, param, value):
 @cli.command()
 @click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
               help="Result directory (READING/CONDITION/ per run; resumed if it holds an unfinished study).")
-@click.option("--conditions", default="paper,euler-0.5ms,euler-0.1ms,exact", show_default=True,
-              callback=_conditions, help="Comma-separated conditions (docs/robustness.md).")
-@click.option("--readings", default="default,literal", show_default=True, callback=_readings,
+@click.option("--conditions", default=",".join(ALL_CONDITIONS), show_default=True,
+              callback=_conditions, help="Comma-separated conditions; other numbers in the same form too "
+                                         "(euler-0.2ms, height-2cm, speed-0.25, sense-0.5m; docs/robustness.md).")
+@click.option("--readings", default=DEFAULT_READINGS, show_default=True, callback=_readings,
               help="Comma-separated readings of the open choices: default, literal.")
+@click.option("--seeds", type=Number(limits.SEEDS), default=10, show_default=True,
+              help=f"Seeds of each noisy condition (0 … N−1), {limits.SEEDS}.")
+@click.option("--workers", type=Number(limits.WORKERS), default=None,
+              help=f"Run the conditions and seeds on a local Dask cluster of N worker processes, {limits.WORKERS}.")
 @grid_options
 @json_option
-def robustness(out, conditions, readings, as_json, **kw):
-    """Rerun the core of the study under other integrators and readings, and check the paper's claims."""
+def robustness(out, conditions, readings, seeds, workers, as_json, **kw):
+    """Rerun the core of the study under other integrators, noise and readings; check the paper's claims."""
     from ..model.conditions import READINGS
     from ..study import jobs
 
@@ -278,14 +285,16 @@ def robustness(out, conditions, readings, as_json, **kw):
         for cond in conditions:
             _plan_lifetimes(grid, cond.params(), READINGS[reading], 2 * N_RULE_SETS + 50, SWEEP_CHUNK,
                             2 * N_RULE_SETS)
-    result = jobs.robustness(out, conditions, readings, grid, progress=True)
+    if workers is not None:
+        limits.check_workers(workers, SWEEP_CHUNK * grid.size)
+    result = jobs.robustness(out, conditions, readings, grid, progress=True, seeds=seeds, workers=workers)
     payload = {"conditions": result["conditions"], "verdict": result["verdict"]["text"],
                "convergence": result["convergence"]}
     lines = [f"{'reading/condition':<24} {'baseline':>9} {'best angle':>11} {'best stiffness':>15} "
              f"{'Fig. 7':>7} {'ρ angle':>8} {'ρ stiff.':>8}"]
     for c in result["conditions"]:
         rho = [("—" if c[k] is None else f"{c[k]:.3f}") for k in ("spearman_angle", "spearman_stiffness")]
-        lines.append(f"{c['reading'] + '/' + c['name']:<24} {c['baseline_stable']:>9} "
+        lines.append(f"{c['reading'] + '/' + c['name']:<24} {c['baseline_stable']:>9g} "
                      f"{c['top_angle'][0]['success_rate']:>10.2f}% {c['top_stiffness'][0]['success_rate']:>14.2f}% "
                      f"{c['fig7_success_rate']:>6.2f}% {rho[0]:>8} {rho[1]:>8}")
     lines += ["", result["verdict"]["text"], f"wrote {out}"]
@@ -336,14 +345,14 @@ def _plan_calibrate(grid, params, integrator: str, full: int) -> None:
               help="Also run (or resume) the combined search over all 640,000 pairs (about an hour; "
                    "see docs/benchmarks.md).")
 @click.option("--robustness", "with_robustness", is_flag=True,
-              help="Also run (or resume) the robustness study: other integrators and both readings "
-                   "(docs/robustness.md).")
+              help="Also run (or resume) the default robustness study: other integrators, start-state and "
+                   "sensing noise over 10 seeds, the default reading (docs/robustness.md).")
 @integrator_option
 @study_options
 @json_option
 def reproduce(out, skip_calibrate, with_search, with_robustness, integrator, as_json, **kw):
     """Reproduce the whole paper and write a report comparing every number (the main job)."""
-    from ..model.conditions import AVAILABLE, CONDITIONS, READINGS
+    from ..model.conditions import READINGS, parse_readings
     from ..model.params import SLIPParams
     from ..study.reproduce import reproduce as run
 
@@ -353,9 +362,9 @@ def reproduce(out, skip_calibrate, with_search, with_robustness, integrator, as_
         if params != SLIPParams():
             raise InputError("--robustness runs the paper's model constants under each condition; "
                              "leave out --mass, --rest-length, --gravity, --dt, --duration, --speed and --height")
-        for name in AVAILABLE:
-            for reading in READINGS.values():
-                _plan_lifetimes(grid, CONDITIONS[name].params(), reading, 2 * N_RULE_SETS + 50, SWEEP_CHUNK,
+        for cond in CONDITIONS.values():
+            for reading in parse_readings(DEFAULT_READINGS):
+                _plan_lifetimes(grid, cond.params(), READINGS[reading], 2 * N_RULE_SETS + 50, SWEEP_CHUNK,
                                 2 * N_RULE_SETS)
     timings = run(out, interp, params, grid, calibrate=not skip_calibrate, search=with_search, progress=True,
                   integrator=integrator, robustness=with_robustness)

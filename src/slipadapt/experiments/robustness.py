@@ -1,12 +1,17 @@
-"""Do the paper's conclusions survive other integrators and readings? (issue 12; paper §2.1, §3)
+"""Do the paper's conclusions survive other integrators, noise and readings? (issue 12; paper §2.1, §3)
 
 Under each condition (:mod:`slipadapt.model.conditions`) and reading, the
 core of the study is rerun: the baseline (§3.1), both 800-rule sweeps
-(§3.2–3.3), the Fig. 7 pair and the 25 pairs of Table 3 (§3.4). Each
-condition is summarised by the numbers the paper reports and by its claims,
-marked held or failed (:func:`claims`); rank correlations compare all 800
-rates of each parameter with those of the paper's own condition under the
-same reading. The sweeps are resumable, so the study is too.
+(§3.2–3.3), the Fig. 7 pair and the 25 pairs of Table 3 (§3.4). A noisy
+condition runs once per seed (``READING/CONDITION/seed-N/``). Each run is
+summarised by the numbers the paper reports and by its claims, marked held
+or failed (:func:`claims`); rank correlations compare all 800 rates of each
+parameter with those of the paper's own condition under the same reading. A
+noisy condition's summary gives each number's mean over the seeds with a
+95% interval (:func:`spread`), ranks rule sets by their mean rate, and marks
+a claim held only if it held under every seed. The sweeps are resumable, so
+the study is too; ``workers`` runs the runs in parallel processes, with the
+same results.
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model import paper
+from ..model import limits, paper
 from ..model.conditions import CONDITIONS, READINGS, Condition
 from ..model.grid import Grid
 from ..model.integrators import EXACT
@@ -117,29 +122,116 @@ def summarise(condition: Condition, reading: str, first: FirstEpisodes, angle: S
 
 
 def run_condition(condition: Condition, reading: str, out_dir: Path, grid: Grid | None = None,
-                  reference: dict | None = None, progress: bool = False) -> tuple[dict, dict]:
-    """Run (or resume) one condition under one reading into ``out_dir/READING/CONDITION``.
+                  reference: dict | None = None, progress: bool = False, seed: int | None = None) -> tuple[dict, dict]:
+    """Run (or resume) one condition under one reading into ``out_dir/READING/CONDITION`` (with ``seed``, a
+    noisy condition's seed, into ``…/CONDITION/seed-N``).
 
     Returns its summary and its 800 rates per parameter (the reference for the
     other conditions when this is the paper's, which is compared with itself).
     """
     grid = Grid() if grid is None else grid
+    if condition.noisy and seed is None:
+        raise ValueError("a noisy condition runs with a seed")
     interp = READINGS[reading]
     params = condition.params()
-    where = condition_dir(out_dir, reading, condition.name)
-    first = FirstEpisodes.run(grid, params, condition.integrator)
+    where = condition_dir(out_dir, reading, condition.name, seed if condition.noisy else None)
+    start_noise = condition.start_noise(seed) if condition.noisy else None
+    sensing = condition.sensing(seed) if condition.noisy else None
+    apex = None if start_noise is None else start_noise.draw(grid.size, params)
+    first = FirstEpisodes.run(grid, params, condition.integrator, apex)
     with locked(where):
         sweeps = {p: run_sweep(p, where / d, interp, params, grid, progress=progress,
-                               integrator=condition.integrator, first=first) for p, d in SWEEP_DIRS.items()}
-        comb = combine_from_sweeps(sweeps["angle"], sweeps["stiffness"], first)
+                               integrator=condition.integrator, first=first, sensing=sensing)
+                  for p, d in SWEEP_DIRS.items()}
+        comb = combine_from_sweeps(sweeps["angle"], sweeps["stiffness"], first, sensing)
         save_combinations(comb, where / COMBINE_DIR)
         save_baseline(first.baseline(), where / BASELINE_DIR)
         rates = {p: s.success_rates for p, s in sweeps.items()}
         if reference is None and condition.name == "paper":
             reference = rates
         summary = summarise(condition, reading, first, sweeps["angle"], sweeps["stiffness"], comb, reference)
+        summary["seed"] = seed if condition.noisy else None
         save_condition(summary, where)
     return summary, rates
+
+
+def spread(values) -> dict:
+    """Mean of ``values`` (one per seed) with a 95% interval: Student's t interval of the mean (None for one
+    value), and the smallest and largest value."""
+    from scipy import stats
+
+    v = np.asarray([x for x in values if x is not None], dtype=np.float64)
+    if v.size == 0:
+        return {"mean": None, "ci95": None, "min": None, "max": None, "n": 0}
+    mean = float(v.mean())
+    ci = None
+    if v.size > 1:
+        half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / np.sqrt(v.size))
+        ci = [mean - half, mean + half]
+    return {"mean": mean, "ci95": ci, "min": float(v.min()), "max": float(v.max()), "n": int(v.size)}
+
+
+SPREAD_KEYS = ("baseline_stable", "best_angle_rate", "best_stiffness_rate", "fig7_success_rate",
+               "spearman_angle", "spearman_stiffness", "kendall_angle", "kendall_stiffness")
+"""The numbers of a noisy condition whose spread over seeds is reported."""
+
+
+def _headline(summary: dict, key: str):
+    if key == "best_angle_rate":
+        return summary["top_angle"][0]["success_rate"]
+    if key == "best_stiffness_rate":
+        return summary["top_stiffness"][0]["success_rate"]
+    return summary[key]
+
+
+def aggregate(condition: Condition, reading: str, runs: list[tuple[dict, dict]], reference: dict | None) -> dict:
+    """One noisy condition's summary from its seeds' ``(summary, rates)``: the keys of :func:`summarise`
+    with means over the seeds, plus ``spread`` (:func:`spread` of :data:`SPREAD_KEYS`), ``claims_seeds``
+    (seeds under which each claim held) and ``per_seed``.
+
+    Rule sets are ranked by their mean rate; a claim is held if it held under every seed.
+    """
+    from ..model.rules import all_rule_sets
+
+    summaries = [s for s, _ in runs]
+    rules = [str(r) for r in all_rule_sets()]
+    index = {r: i for i, r in enumerate(rules)}
+    mean_rates = {p: np.mean([r[p] for _, r in runs], axis=0) for p in ("angle", "stiffness")}
+    per_rule = {p: np.array([r[p] for _, r in runs]) for p in ("angle", "stiffness")}
+
+    def top(p):
+        order = np.lexsort((np.arange(len(rules)), -mean_rates[p]))[:5]
+        return [{"rule": rules[i], "success_rate": float(mean_rates[p][i]),
+                 "ci95": spread(per_rule[p][:, i])["ci95"]} for i in order]
+
+    def published(p, table):
+        return [{"rule": str(r), "paper": v, "success_rate": float(mean_rates[p][index[str(r)]]),
+                 "ci95": spread(per_rule[p][:, index[str(r)]])["ci95"]} for r, v in table]
+
+    corr = {f"{kind}_{p}": float(np.mean([s[f"{kind}_{p}"] for s in summaries]))
+            if all(s[f"{kind}_{p}"] is not None for s in summaries) else None
+            for kind in ("spearman", "kendall") for p in ("angle", "stiffness")}
+    claims_seeds = {k: sum(s["claims"][k] for s in summaries) for k in CLAIMS}
+    first = summaries[0]
+    return {
+        "name": condition.name, "reading": reading, "integrator": condition.integrator, "dt": condition.dt,
+        "noise": condition.noise(), "seeds": len(runs), "seed": None,
+        "baseline_stable": float(np.mean([s["baseline_stable"] for s in summaries])),
+        "baseline_rate": float(np.mean([s["baseline_rate"] for s in summaries])), "starts": first["starts"],
+        "top_angle": top("angle"), "top_stiffness": top("stiffness"),
+        "table1": published("angle", paper.TABLE1), "table2": published("stiffness", paper.TABLE2),
+        "fig7_success_rate": float(np.mean([s["fig7_success_rate"] for s in summaries])),
+        "table3": None, **corr,
+        "claims": {k: n == len(runs) for k, n in claims_seeds.items()},
+        "claims_seeds": claims_seeds,
+        "mean_rates_spearman": {p: rank_correlations(mean_rates[p], None if reference is None else reference[p])
+                                ["spearman"] for p in ("angle", "stiffness")},
+        "spread": {k: spread([_headline(s, k) for s in summaries]) for k in SPREAD_KEYS},
+        "per_seed": [{"seed": s["seed"], "baseline_stable": s["baseline_stable"],
+                      "best_angle_rate": _headline(s, "best_angle_rate"),
+                      "best_stiffness_rate": _headline(s, "best_stiffness_rate"),
+                      "fig7_success_rate": s["fig7_success_rate"], "claims": s["claims"]} for s in summaries],
+    }
 
 
 def baseline_convergence(grid: Grid | None = None, dts: tuple[float, ...] = CONVERGENCE_DT) -> list[dict]:
@@ -162,7 +254,12 @@ def verdict(summaries: list[dict]) -> dict:
     reading, not of robustness; the verdict says which is which.
     """
     held, failed = [], {}
+    seeds_failed = {}  # (claim text, "name (reading)") of a noisy condition -> "n of N seeds" it failed under
     for key, text in CLAIMS.items():
+        for s in summaries:
+            if s.get("seeds") and not s["claims"][key]:
+                n = s["seeds"] - s["claims_seeds"][key]
+                seeds_failed[(text, f"{s['name']} ({s['reading']})")] = f"{n} of {s['seeds']} seeds"
         where = [f"{s['name']} ({s['reading']})" for s in summaries if not s["claims"][key]]
         (failed.__setitem__(text, where) if where else held.append(text))
     fig7 = [s["fig7_success_rate"] for s in summaries]
@@ -187,7 +284,8 @@ def verdict(summaries: list[dict]) -> dict:
             parts.append(f"under the paper's own condition ({', '.join(at_paper)})")
         others = [w for w in rest if w not in at_paper]
         if others:
-            parts.append(f"{'and ' if parts else ''}under {', '.join(others)}"
+            shown = [f"{w[:-1]}, {seeds_failed[(text, w)]})" if (text, w) in seeds_failed else w for w in others]
+            parts.append(f"{'and ' if parts else ''}under {', '.join(shown)}"
                          + ("" if at_paper or whole else ", though it holds under the paper's condition"))
         words.append(f"Failed {'; '.join(parts)}: {text}.")
     flipped = [w for where in failed.values() for w in where
@@ -195,9 +293,15 @@ def verdict(summaries: list[dict]) -> dict:
     if failed and not flipped and len(runs_of) and any(len(r) > 1 for r in runs_of.values()):
         words.append("No claim that holds under the paper's own condition fails under another one: every "
                      "failure above is already there at Euler, 1 ms.")
+    means = "; for a noisy condition, its mean over the seeds" if any(s.get("seeds") for s in summaries) else ""
     words.append(f"The Fig. 7 pair succeeds from {min(fig7):.2f}% to {max(fig7):.2f}% of the starts "
-                 f"(paper: {paper.FIG7_RATE}%); the baseline holds {min(base)} to {max(base)} stable starts "
-                 f"(paper: {paper.BASELINE_STABLE}).")
+                 f"(paper: {paper.FIG7_RATE}%); the baseline holds {min(base):g} to {max(base):g} stable starts "
+                 f"(paper: {paper.BASELINE_STABLE}){means}.")
+    for s in summaries:
+        if s.get("seeds"):
+            f7, b0 = s["spread"]["fig7_success_rate"], s["spread"]["baseline_stable"]
+            words.append(f"{s['name']} ({s['reading']}), {s['seeds']} seeds: Fig. 7 pair {f7['mean']:.2f}% "
+                         f"({_interval(f7)}), baseline {b0['mean']:.1f} ({_interval(b0, '.1f')}).")
     if rho:
         words.append(f"Against the paper's condition under the same reading, the 800 rates of each parameter keep "
                      f"their order with Spearman's ρ ≥ {min(rho):.3f}.")
@@ -206,38 +310,91 @@ def verdict(summaries: list[dict]) -> dict:
             "text": " ".join(words)}
 
 
+def _interval(sp: dict, fmt: str = ".2f") -> str:
+    """A :func:`spread` as words: its 95% interval, or its one value."""
+    if sp["ci95"] is None:
+        return "one seed"
+    return f"95% interval {sp['ci95'][0]:{fmt}} to {sp['ci95'][1]:{fmt}}"
+
+
+DEFAULT_SEEDS = 10
+"""Seeds of each noisy condition unless told otherwise (the issue asks for at least 10)."""
+
+
+def _unit_task(unit, out_dir, grid, references):
+    """A worker's run of one (reading, condition, seed) unit; returns what :func:`run_condition` returns."""
+    reading, cond, seed = unit
+    return run_condition(cond, reading, Path(out_dir), grid, references.get(reading), seed=seed)
+
+
 def run_robustness(out_dir: Path, conditions: list[Condition] | None = None, readings: list[str] | None = None,
-                   grid: Grid | None = None, progress: bool = False, convergence: bool = True) -> dict:
+                   grid: Grid | None = None, progress: bool = False, convergence: bool = True,
+                   seeds: int = DEFAULT_SEEDS, workers: int | None = None) -> dict:
     """Run (or resume) every condition under every reading into ``out_dir``; returns ``robustness.json``.
 
-    The paper's condition runs first under each reading, since the others'
-    rank correlations compare with it; it is run (or reused) even when not
-    asked for, but reported only if asked for.
+    Noisy conditions run under seeds 0 … ``seeds`` − 1. The paper's condition
+    runs first under each reading, since the others' rank correlations compare
+    with it; it is run (or reused) even when not asked for, but reported only
+    if asked for. With ``workers``, the other runs go to a local Dask cluster
+    of that many single-threaded processes (:mod:`~slipadapt.experiments.distributed`);
+    every run is a pure function of its settings, so the results are the same.
     """
     from tqdm import tqdm
 
     grid = Grid() if grid is None else grid
-    conditions = [c for c in CONDITIONS.values() if not c.noisy] if conditions is None else list(conditions)
+    conditions = list(CONDITIONS.values()) if conditions is None else list(conditions)
     readings = list(READINGS) if readings is None else list(readings)
+    seeds = limits.SEEDS.check(seeds)
+    if workers is not None:
+        workers = limits.WORKERS.check(workers)
     out_dir = Path(out_dir)
     t0 = time.perf_counter()
-    summaries, seconds = [], {}
+    paper_cond = CONDITIONS["paper"]
+    others = [c for c in conditions if c.name != "paper"]
+    units = [(r, c, s) for r in readings for c in others for s in (range(seeds) if c.noisy else [None])]
+    done, seconds, reference = {}, {}, {}
     with locked(out_dir):
-        steps = [(r, c) for r in readings for c in [CONDITIONS["paper"]] + [c for c in conditions
-                                                                              if c.name != "paper"]]
-        reference = {}
-        for reading, cond in tqdm(steps, desc="robustness", unit="condition", disable=None if progress else True):
+        bar = tqdm(total=len(readings) + len(units), desc="robustness", unit="run",
+                   disable=None if progress else True)
+        for reading in readings:
             t = time.perf_counter()
-            summary, rates = run_condition(cond, reading, out_dir, grid, reference.get(reading), progress)
-            seconds[f"{reading}/{cond.name}"] = time.perf_counter() - t
-            if cond.name == "paper":
-                reference[reading] = rates
-                if cond not in conditions:
+            done[(reading, "paper", None)] = run_condition(paper_cond, reading, out_dir, grid, None, progress)
+            reference[reading] = done[(reading, "paper", None)][1]
+            seconds[f"{reading}/paper"] = time.perf_counter() - t
+            bar.update()
+        if workers is None:
+            for reading, cond, seed in units:
+                t = time.perf_counter()
+                done[(reading, cond.name, seed)] = run_condition(cond, reading, out_dir, grid, reference[reading],
+                                                                 progress, seed)
+                key = f"{reading}/{cond.name}"
+                seconds[key] = seconds.get(key, 0.0) + time.perf_counter() - t
+                bar.update()
+        else:
+            from .distributed import DaskExecutor
+
+            t = time.perf_counter()
+            with DaskExecutor(workers=workers) as executor:
+                for i, result in executor.map_unordered(_unit_task, enumerate(units),
+                                                        (str(out_dir), grid, reference)):
+                    reading, cond, seed = units[i]
+                    done[(reading, cond.name, seed)] = result
+                    bar.update()
+            seconds["parallel runs"] = time.perf_counter() - t
+        bar.close()
+        summaries = []
+        for reading in readings:
+            for cond in conditions:
+                if not cond.noisy:
+                    summaries.append(done[(reading, cond.name, None)][0])
                     continue
-            summaries.append(summary)
+                summary = aggregate(cond, reading, [done[(reading, cond.name, s)] for s in range(seeds)],
+                                    reference[reading])
+                save_condition(summary, condition_dir(out_dir, reading, cond.name))
+                summaries.append(summary)
         result = {"conditions": summaries, "verdict": verdict(summaries), "seconds": seconds,
                   "convergence": baseline_convergence(grid) if convergence else None,
-                  "metadata": provenance(grid=grid, readings=readings,
+                  "metadata": provenance(grid=grid, readings=readings, seeds=seeds,
                                          conditions=[c.to_dict() for c in conditions])}
         result["seconds"]["total"] = time.perf_counter() - t0
         save_robustness(result, out_dir)

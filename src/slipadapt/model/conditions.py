@@ -7,19 +7,25 @@ distance D the learner measures. A *reading* is the interpretation of the
 paper's open choices the study runs under (``default``, the calibrated one,
 or ``literal``, the straightforward one; ``docs/interpretation.md``).
 
-The conditions are named as the issue names them. The integration
-conditions run today; the noise conditions are defined here with their
-σ so that their names are reserved and documented, and are refused with a
-clear reason until the engine draws noisy start states and measurements.
+The conditions are named as the issue names them (:data:`CONDITIONS`);
+other steps and σ are written the same way (:func:`condition`):
+``euler-0.2ms``, ``height-2cm``, ``speed-0.25`` (m/s), ``sense-0.5m``.
+A noisy condition runs once per seed; seed i draws its start states with
+:class:`~slipadapt.model.noise.StartNoise` and its measurements with
+:class:`~slipadapt.model.noise.Sensing`, both from seed i, so every noisy
+condition meets the same draws (scaled by its σ) at the same seed.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 from ..errors import InputError, quote
+from . import limits
 from .integrators import EULER, EXACT
 from .interpretation import DEFAULT, PAPER_LITERAL, Interpretation
+from .noise import Sensing, StartNoise
 from .params import SLIPParams
 
 
@@ -63,6 +69,16 @@ class Condition:
         return {"height_sigma": self.height_sigma, "speed_sigma": self.speed_sigma,
                 "sense_sigma": self.sense_sigma}
 
+    def start_noise(self, seed: int) -> StartNoise | None:
+        """The start-state noise of seed ``seed``, or None if the condition starts where the paper does."""
+        if not (self.height_sigma or self.speed_sigma):
+            return None
+        return StartNoise(self.height_sigma, self.speed_sigma, seed)
+
+    def sensing(self, seed: int) -> Sensing | None:
+        """The sensing noise of seed ``seed``, or None if the learner sees D exactly."""
+        return Sensing(self.sense_sigma, seed) if self.sense_sigma else None
+
     def to_dict(self) -> dict:
         """Plain-dict form, for stored results."""
         return {"name": self.name, "integrator": self.integrator, "dt": self.dt, **self.noise()}
@@ -85,16 +101,53 @@ CONDITIONS: dict[str, Condition] = {c.name: c for c in (
 READINGS: dict[str, Interpretation] = {"default": DEFAULT, "literal": PAPER_LITERAL}
 """The readings of the open choices the study runs under, by name."""
 
-AVAILABLE: tuple[str, ...] = tuple(n for n, c in CONDITIONS.items() if not c.noisy)
-"""The conditions that run today (the noisy ones need noise in the engine, not built yet)."""
+DEFAULT_READINGS = "default"
+"""The readings ``slipadapt robustness`` runs unless told otherwise. The literal reading's sweeps take about
+twice as long as the default's, and the whole study under both readings would take about three times the
+issue's 45 minutes on 2 cores; ``--readings default,literal`` runs both."""
+
+_PATTERNS = (
+    (re.compile(r"euler-(.+)ms", re.ASCII), 1e-3, "dt"),
+    (re.compile(r"height-(.+)cm", re.ASCII), 1e-2, "height_sigma"),
+    (re.compile(r"speed-(.+)", re.ASCII), 1.0, "speed_sigma"),
+    (re.compile(r"sense-(.+)m", re.ASCII), 1.0, "sense_sigma"),
+)
 
 
-def _names(text: str | list[str] | tuple[str, ...], known: dict, what: str) -> list[str]:
+def condition(name: str) -> Condition:
+    """The condition of ``name``: one of :data:`CONDITIONS`, or one written as they are with another number
+    (``euler-0.2ms``, ``height-2cm``, ``speed-0.25``, ``sense-0.5m``). :class:`InputError` otherwise."""
+    if name in CONDITIONS:
+        return CONDITIONS[name]
+    for pattern, unit, field in _PATTERNS:
+        m = pattern.fullmatch(name)
+        if m is None:
+            continue
+        number = limits.parse_number(m[1])
+        if number is None:
+            raise InputError(f"condition {quote(name)!r}: {quote(m[1])!r} is not a number")
+        value = number * unit
+        if field == "dt":
+            if not value > 0:
+                raise InputError(f"condition {quote(name)!r}: the time step must be > 0 ms")
+            limits.DT.check(value, f"condition {quote(name)!r}: time step dt")
+            return Condition(name, dt=value)
+        sigma = {"height_sigma": limits.HEIGHT_SIGMA, "speed_sigma": limits.SPEED_SIGMA,
+                 "sense_sigma": limits.SENSE_SIGMA}[field]
+        if value < 0:
+            raise InputError(f"condition {quote(name)!r}: σ must be >= 0")
+        sigma.check(value, f"condition {quote(name)!r}: {sigma.name}")
+        return Condition(name, **{field: value})
+    raise InputError(f"unknown condition {quote(name)!r}; choose from {', '.join(CONDITIONS)} "
+                     "(or another number in the same form: euler-0.2ms, height-2cm, speed-0.25, sense-0.5m)")
+
+
+def _names(text: str | list[str] | tuple[str, ...], known: dict | None, what: str) -> list[str]:
     items = text.split(",") if isinstance(text, str) else list(text)
     names = [n.strip() for n in items if n.strip()]
     if not names:
-        raise InputError(f"give at least one {what}: {', '.join(known)}")
-    for n in names:
+        raise InputError(f"give at least one {what}: {', '.join(CONDITIONS if known is None else known)}")
+    for n in names if known is not None else ():
         if n not in known:
             raise InputError(f"unknown {what} {quote(n)!r}; choose from {', '.join(known)}")
     if len(set(names)) != len(names):
@@ -103,13 +156,9 @@ def _names(text: str | list[str] | tuple[str, ...], known: dict, what: str) -> l
 
 
 def parse_conditions(text: str | list[str] | tuple[str, ...]) -> list[Condition]:
-    """Conditions from a comma-separated list of names; :class:`InputError` for unknown or not yet runnable ones."""
-    names = _names(text, CONDITIONS, "condition")
-    noisy = [n for n in names if CONDITIONS[n].noisy]
-    if noisy:
-        raise InputError(f"noise conditions ({quote(', '.join(noisy), 40)}) are not built yet; "
-                         f"available: {', '.join(AVAILABLE)}")
-    return [CONDITIONS[n] for n in names]
+    """Conditions from a comma-separated list of names (:func:`condition`); :class:`InputError` for bad ones."""
+    names = _names(text, None, "condition")
+    return [condition(n) for n in names]
 
 
 def parse_readings(text: str | list[str] | tuple[str, ...]) -> list[str]:

@@ -2,7 +2,9 @@
 
 A robustness directory holds, for each reading (``default``, ``literal``)
 and each condition (:mod:`slipadapt.model.conditions`),
-``READING/CONDITION/`` with the condition's two sweeps (``sweep-angle/``,
+``READING/CONDITION/`` (for a noisy condition, ``READING/CONDITION/seed-N/``
+for each seed, and the seeds' joint ``condition.json`` above them) with the
+condition's two sweeps (``sweep-angle/``,
 ``sweep-stiffness/``, resumable as any sweep), ``combine/`` (Fig. 7 and
 Table 3's pairs) and ``condition.json`` (the summary the report and
 ``--json`` give). ``robustness.json`` gathers every summary, the Δt
@@ -20,9 +22,11 @@ CONDITION_FILE = "condition.json"
 SUMMARY = "robustness.json"
 
 
-def condition_dir(out_dir: Path, reading: str, condition: str) -> Path:
-    """Where the results of ``condition`` under ``reading`` live inside ``out_dir``."""
-    return Path(out_dir) / reading / condition
+def condition_dir(out_dir: Path, reading: str, condition: str, seed: int | None = None) -> Path:
+    """Where the results of ``condition`` under ``reading`` live inside ``out_dir``: ``READING/CONDITION``,
+    and ``READING/CONDITION/seed-N`` for seed N of a noisy condition."""
+    where = Path(out_dir) / reading / condition
+    return where if seed is None else where / f"seed-{seed}"
 
 
 def save_condition(summary: dict, directory: Path) -> Path:

@@ -172,7 +172,8 @@ def report(out: Path) -> tuple[Path, Path]:
         return write_report(out)
 
 
-def robustness(out: Path, conditions: list, readings: list[str], grid: Grid, progress: bool = False) -> dict:
+def robustness(out: Path, conditions: list, readings: list[str], grid: Grid, progress: bool = False,
+               seeds: int = 10, workers: int | None = None) -> dict:
     """The robustness study (:func:`~slipadapt.experiments.robustness.run_robustness`) into ``out``, with a
     figure of the success maps under ``exact`` beside Euler's for each reading that ran both
     (``out/maps_READING.png``)."""
@@ -185,7 +186,7 @@ def robustness(out: Path, conditions: list, readings: list[str], grid: Grid, pro
     from .figures import plot_condition_maps
 
     with locked(out):
-        result = run_robustness(out, conditions, readings, grid, progress=progress)
+        result = run_robustness(out, conditions, readings, grid, progress=progress, seeds=seeds, workers=workers)
         names = {c.name for c in conditions} | {"paper"}
         for reading in readings:
             if {"paper", "exact"} <= names:

@@ -229,22 +229,36 @@ def build_report(out_dir: Path) -> list:
 def _robustness_section(out: Path) -> list:
     """Beyond the paper: the robustness study, if ``out/robustness`` holds one (``reproduce --robustness``)."""
     where = out / ROBUSTNESS_DIR
-    b = [Heading("Beyond the paper: do the conclusions survive other integrators and readings?")]
+    b = [Heading("Beyond the paper: do the conclusions survive other integrators, noise and readings?")]
     if not (where / ROBUSTNESS_SUMMARY).exists():
         return b + [Paragraph(f"Not run. `slipadapt reproduce --robustness` (or `slipadapt robustness --out "
                               f"{where}`, then `slipadapt report --out {out}`) reruns the baseline, both sweeps, "
-                              "Fig. 7 and Table 3 under Euler at 0.5 and 0.1 ms and in continuous time, under "
-                              "both readings (docs/robustness.md).")]
+                              "Fig. 7 and Table 3 under Euler at 0.5 and 0.1 ms, in continuous time, with noisy "
+                              "start states and with noisy measurements of D (docs/robustness.md).")]
     study = load_robustness(where)
     b.append(Paragraph("Verdict. " + study["verdict"]["text"]))
     rows = []
     for c in study["conditions"]:
         held = sum(c["claims"].values())
         rho = ["—" if c[k] is None else f"{c[k]:.3f}" for k in ("spearman_angle", "spearman_stiffness")]
-        rows.append((f"{c['reading']}/{c['name']}", f"{c['baseline_stable']} of {c['starts']}",
-                     _pct(c["top_angle"][0]["success_rate"]), _pct(c["top_stiffness"][0]["success_rate"]),
-                     _pct(c["fig7_success_rate"]), rho[0], rho[1], f"{held} of {len(c['claims'])}"))
-    b.append(Table(("reading/condition", "baseline", "best angle", "best stiffness", "Fig. 7 pair",
+        seeds = c.get("seeds")
+        spread = c.get("spread") or {}
+
+        def shown(key, value, fmt):
+            ci = (spread.get(key) or {}).get("ci95")
+            return f"{value:{fmt}}" + (f" ({ci[0]:{fmt}}–{ci[1]:{fmt}})" if ci else "")
+
+        rows.append((f"{c['reading']}/{c['name']}", f"{seeds} seeds" if seeds else "—",
+                     f"{shown('baseline_stable', c['baseline_stable'], 'g' if not seeds else '.1f')} of "
+                     f"{c['starts']}",
+                     shown("best_angle_rate", c["top_angle"][0]["success_rate"], ".2f") + "%",
+                     shown("best_stiffness_rate", c["top_stiffness"][0]["success_rate"], ".2f") + "%",
+                     shown("fig7_success_rate", c["fig7_success_rate"], ".2f") + "%", rho[0], rho[1],
+                     f"{held} of {len(c['claims'])}"))
+    b.append(Paragraph("For a noisy condition each number is its mean over the seeds, with a 95% interval of "
+                       "the mean in brackets; the best rule sets are those with the best mean rate, a claim is "
+                       "held only if it held under every seed, and ρ is the mean of the seeds' ρ."))
+    b.append(Table(("reading/condition", "seeds", "baseline", "best angle", "best stiffness", "Fig. 7 pair",
                     "Spearman ρ angle", "Spearman ρ stiffness", "claims held"), tuple(rows)))
     if study.get("convergence"):
         b += [Paragraph("Euler's baseline map against the continuous-time one, by step:"),

@@ -43,8 +43,13 @@ from .jobs import calibrate_readings
 def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
               params: SLIPParams | None = None, grid: Grid | None = None,
               calibrate: bool = True, search: bool = False, progress: bool = False,
-              integrator: str = DEFAULT_INTEGRATOR, robustness: bool = False) -> dict:
+              integrator: str = DEFAULT_INTEGRATOR, robustness: bool = False,
+              robustness_seeds: int = 10) -> dict:
     """Run every part of the study into ``out_dir`` and write ``report.md``/``report.html``.
+
+    ``robustness`` also runs (or resumes) the default robustness study (every
+    condition, ``robustness_seeds`` seeds of each noisy one, the default
+    readings; :mod:`~slipadapt.experiments.robustness`) into ``out_dir/robustness``.
 
     ``search`` also runs (or resumes) the combined search over all 640,000
     pairs (:func:`~slipadapt.experiments.search.run_search`, about an hour on
@@ -59,11 +64,13 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
     grid = Grid() if grid is None else grid
     out_dir = Path(out_dir)
     with locked(out_dir):
-        return _reproduce(out_dir, interp, params, grid, calibrate, search, progress, integrator, robustness)
+        return _reproduce(out_dir, interp, params, grid, calibrate, search, progress, integrator, robustness,
+                          robustness_seeds)
 
 
 def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: Grid, calibrate: bool,
-               search: bool, progress: bool, integrator: str, robustness: bool = False) -> dict:
+               search: bool, progress: bool, integrator: str, robustness: bool = False,
+               robustness_seeds: int = 10) -> dict:
     from .report import write_report
 
     timings: dict[str, float] = {}
@@ -97,11 +104,12 @@ def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: 
         timed("search combined", lambda: run_search(out_dir / SEARCH_DIR, interp, params, grid,
                                                     progress=progress, integrator=integrator))
     if robustness:
-        from ..model.conditions import AVAILABLE, READINGS, parse_conditions
+        from ..model.conditions import CONDITIONS, DEFAULT_READINGS, parse_readings
         from .jobs import robustness as run_robustness
 
-        timed("robustness", lambda: run_robustness(out_dir / ROBUSTNESS_DIR, parse_conditions(AVAILABLE),
-                                                   list(READINGS), grid, progress=progress))
+        timed("robustness", lambda: run_robustness(out_dir / ROBUSTNESS_DIR, list(CONDITIONS.values()),
+                                                   parse_readings(DEFAULT_READINGS), grid, progress=progress,
+                                                   seeds=robustness_seeds))
     write_json(out_dir / TIMINGS, timings)
     timed("report", lambda: write_report(out_dir))
     write_json(out_dir / TIMINGS, timings)
