@@ -322,9 +322,12 @@ DEFAULT_SEEDS = 10
 
 
 def _unit_task(unit, out_dir, grid, references):
-    """A worker's run of one (reading, condition, seed) unit; returns what :func:`run_condition` returns."""
+    """A worker's run of one (reading, condition, seed) unit: what :func:`run_condition` returns, and its
+    seconds."""
     reading, cond, seed = unit
-    return run_condition(cond, reading, Path(out_dir), grid, references.get(reading), seed=seed)
+    t = time.perf_counter()
+    result = run_condition(cond, reading, Path(out_dir), grid, references.get(reading), seed=seed)
+    return result, time.perf_counter() - t
 
 
 def run_robustness(out_dir: Path, conditions: list[Condition] | None = None, readings: list[str] | None = None,
@@ -338,6 +341,8 @@ def run_robustness(out_dir: Path, conditions: list[Condition] | None = None, rea
     if asked for. With ``workers``, the other runs go to a local Dask cluster
     of that many single-threaded processes (:mod:`~slipadapt.experiments.distributed`);
     every run is a pure function of its settings, so the results are the same.
+    ``seconds`` gives each reading/condition's seconds summed over its seeds
+    (with workers, runs overlap; ``parallel runs (wall)`` is their wall time).
     """
     from tqdm import tqdm
 
@@ -375,12 +380,14 @@ def run_robustness(out_dir: Path, conditions: list[Condition] | None = None, rea
 
             t = time.perf_counter()
             with DaskExecutor(workers=workers) as executor:
-                for i, result in executor.map_unordered(_unit_task, enumerate(units),
-                                                        (str(out_dir), grid, reference)):
+                for i, (result, took) in executor.map_unordered(_unit_task, enumerate(units),
+                                                                (str(out_dir), grid, reference)):
                     reading, cond, seed = units[i]
                     done[(reading, cond.name, seed)] = result
+                    key = f"{reading}/{cond.name}"
+                    seconds[key] = seconds.get(key, 0.0) + took
                     bar.update()
-            seconds["parallel runs"] = time.perf_counter() - t
+            seconds["parallel runs (wall)"] = time.perf_counter() - t
         bar.close()
         summaries = []
         for reading in readings:
