@@ -302,25 +302,59 @@ def robustness(out, conditions, readings, seeds, workers, as_json, **kw):
 
 
 @cli.command()
-@click.option("--full", type=Number(limits.CALIBRATE_FULL), default=0, show_default=True,
-              help="Also run both 800-rule sweeps for the best N readings and check the paper's claims, "
-                   f"{limits.CALIBRATE_FULL}.")
-@click.option("--out", type=Location(file_okay=False, path_type=Path), help="Write calibrate.json here.")
+@click.option("--full", type=Number(limits.CALIBRATE_FULL), default=None,
+              help="Also run both 800-rule sweeps for the best N readings and check the paper's claims "
+                   f"(default 0, or 10 with --factorial), {limits.CALIBRATE_FULL}.")
+@click.option("--factorial", is_flag=True,
+              help="Score every reading of the open choices (1,920), on their numbers and the text's claims, "
+                   "instead of the 32 candidates (docs/interpretation.md).")
+@click.option("--out", type=Location(file_okay=False, path_type=Path),
+              help="Write calibrate.json (factorial.json with --factorial) here.")
 @integrator_option
 @model_options
 @json_option
-def calibrate(full, out, integrator, as_json, **kw):
-    """Score candidate readings of the paper's open choices against its published numbers."""
+def calibrate(full, factorial, out, integrator, as_json, **kw):
+    """Score readings of the paper's open choices against its published numbers."""
     from ..model.grid import Grid
     from ..study import jobs
 
     params = params_from(kw)
+    if factorial:
+        _factorial(out, params, integrator, 10 if full is None else full, as_json)
+        return
+    full = 0 if full is None else full
     _plan_calibrate(Grid(), params, integrator, full)
     scores = jobs.calibrate_readings(out, params, Grid(), integrator, full=full, progress=True)
     lines = ["mean |gap| (points) over Tables 1–3 and Fig. 7, best first:"]
     lines += [f"  {s.errors()['all']:6.2f}  T1 {s.errors()['table1']:5.2f}  T2 {s.errors()['table2']:5.2f}  "
               f"T3 {s.errors()['table3']:5.2f}  {s.interpretation.label()}" for s in scores]
     emit(as_json, {"scores": [s.summary() for s in scores]}, "\n".join(lines))
+
+
+def _factorial(out, params, integrator: str, full: int, as_json: bool) -> None:
+    """``calibrate --factorial``: every reading scored, the best ``full`` swept; a table of the best."""
+    from ..experiments.factorial import BATCH_READINGS, SMALL_CLAIMS, SWEEP_CLAIMS, all_readings
+    from ..model.grid import Grid
+    from ..study import jobs
+
+    n = len(all_readings())
+    _plan_lifetimes(Grid(), params, DEFAULT, n * 35 + full * 2 * N_RULE_SETS, max(BATCH_READINGS * 25, N_RULE_SETS),
+                    kept=0)
+    result = jobs.factorial_readings(out, params, Grid(), integrator, full=full, progress=True)
+    lines = [f"{result['n_readings']} readings; claims held (of {len(SMALL_CLAIMS)}) and mean |gap| (points) "
+             "over Tables 1–3, best first:"]
+    for row in result["readings"][:15]:
+        mark = " (default)" if row["is_default"] else " (literal)" if row["is_literal"] else ""
+        lines.append(f"  {row['rank']:>4}. {row['claims_held']}  {row['errors']['all']:6.2f}  {row['label']}{mark}")
+    if result["default"] is not None:
+        d = result["default"]
+        lines.append(f"the default reading: rank {d['rank']}, {d['claims_held']} claims, {d['errors']['all']:.2f}")
+    if result["full"]:
+        texts = SMALL_CLAIMS | SWEEP_CLAIMS
+        lines.append(f"under all {len(result['full'])} best readings (both sweeps):")
+        lines += [f"  {'held  ' if ok else 'failed'} {texts[k]}" for k, ok in result["held_under_all_full"].items()]
+    emit(as_json, {k: result[k] for k in ("best", "default", "full", "held_under_all_full", "n_readings")}
+         | {"readings": result["readings"][:50]}, "\n".join(lines))
 
 
 def _calibrate_pairs(integrator: str, full: int = 0) -> tuple[int, int]:

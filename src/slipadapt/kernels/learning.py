@@ -11,8 +11,10 @@ read from the interpretation array (see
 type :data:`RULE_TYPE`, called through a function pointer.
 
 A *learner* is either the paper's rule pairs, a tuple ``(angle_rules,
-stiffness_rules, adapt_angle, adapt_stiffness)`` with one rule pair per row,
-or a user's rule. :func:`learning_step` and :func:`rule_pairs` dispatch on
+stiffness_rules, adapt_angle, adapt_stiffness)`` with one rule pair per row
+(with a fifth item, an array of interpretation rows, each pair learns under
+its own reading: the calibration's full factorial runs every reading in one
+call), or a user's rule. :func:`learning_step` and :func:`rule_pairs` dispatch on
 its type at compile time, so each engine is compiled once per kind of
 learner and the paper's path carries no trace of user code.
 
@@ -320,6 +322,14 @@ def _learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp, me
         def user(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, j, log):
             return after_episode_user(e, alpha, k, d_prev, status, distance, learner, memory[j], interp, log)
         return user
+
+    if isinstance(learner, types.BaseTuple) and len(learner) == 5:
+        # rule pairs with a reading each (calibration): row r of the fifth item is pair r's interpretation
+        def per_pair(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, j, log):
+            angle_rules, stiffness_rules, adapt_angle, adapt_stiffness, readings = learner
+            return after_episode(e, alpha, k, d_prev, status, distance, rule_at(angle_rules, r),
+                                 rule_at(stiffness_rules, r), adapt_angle, adapt_stiffness, readings[r], log)
+        return per_pair
 
     # the paper's rules leave memory alone: no row view is made, since that costs a
     # reference count on every learning step of a sweep

@@ -174,18 +174,27 @@ class RulePairs:
 
     The arrays are :func:`~slipadapt.model.rules.rules_array` forms; a
     parameter that is not adapted takes zero rows, which are never read.
+    ``readings``, if given, holds one interpretation per pair, under which
+    that pair learns; they must agree with the batch's interpretation on what
+    the engine reads outside the learning step (the meaning of D, episodes
+    per lifetime), which :func:`run_lifetimes` checks.
     """
 
     angle_rules: np.ndarray
     stiffness_rules: np.ndarray
     adapt_angle: bool
     adapt_stiffness: bool
+    readings: tuple[Interpretation, ...] | None = None
 
     def __post_init__(self) -> None:
         a = np.ascontiguousarray(self.angle_rules, dtype=np.float64).reshape(-1, N_RULE)
         s = np.ascontiguousarray(self.stiffness_rules, dtype=np.float64).reshape(-1, N_RULE)
         if a.shape != s.shape:
             raise ValueError("angle and stiffness rule arrays must pair up one to one")
+        if self.readings is not None:
+            object.__setattr__(self, "readings", tuple(self.readings))
+            if len(self.readings) != a.shape[0]:
+                raise ValueError("give one reading per rule pair")
         object.__setattr__(self, "angle_rules", a)
         object.__setattr__(self, "stiffness_rules", s)
         object.__setattr__(self, "adapt_angle", bool(self.adapt_angle))
@@ -213,7 +222,16 @@ class RulePairs:
 
     def kernel_form(self) -> tuple:
         """The tuple the kernels take (:mod:`slipadapt.kernels.learning`)."""
-        return (self.angle_rules, self.stiffness_rules, self.adapt_angle, self.adapt_stiffness)
+        if self.readings is None:
+            return (self.angle_rules, self.stiffness_rules, self.adapt_angle, self.adapt_stiffness)
+        rows = np.array([r.as_array() for r in self.readings]).reshape(len(self.readings), -1)
+        return (self.angle_rules, self.stiffness_rules, self.adapt_angle, self.adapt_stiffness, rows)
+
+    def check_readings(self, interpretation: Interpretation) -> None:
+        """Refuse per-pair readings that differ from ``interpretation`` where the engine reads the batch's."""
+        for r in self.readings or ():
+            if r.distance != interpretation.distance or r.max_episodes != interpretation.max_episodes:
+                raise ValueError("per-pair readings must share the batch's meaning of D and max_episodes")
 
 
 @dataclass(frozen=True)
@@ -259,6 +277,7 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
     if isinstance(learner, UserRule):
         kernel_learner, n_pairs = learner.dispatcher, 1
     elif isinstance(learner, RulePairs):
+        learner.check_readings(interpretation)
         kernel_learner, n_pairs = learner.kernel_form(), learner.n_pairs
     else:
         raise TypeError(f"a learner is RulePairs or UserRule, not {type(learner).__name__}")

@@ -137,6 +137,20 @@ def calibrate_readings(out: Path | None, params: SLIPParams, grid: Grid, integra
     return scores
 
 
+def factorial_readings(out: Path | None, params: SLIPParams, grid: Grid, integrator: str = DEFAULT_INTEGRATOR,
+                       full: int = 10, progress: bool = False) -> dict:
+    """Score every reading of the open choices (:func:`~slipadapt.experiments.factorial.run_factorial`);
+    with ``out``, store the result in ``out/factorial.json`` with its provenance."""
+    from ..experiments.factorial import run_factorial
+    from ..results.calibration import save_factorial
+
+    result = run_factorial(params, grid, integrator, full=full, progress=progress)
+    if out is not None:
+        with locked(out):
+            save_factorial(result, out, provenance(params=params, grid=grid, integrator=integrator))
+    return result
+
+
 def search_combined(out: Path, grid: Grid, interpretation: Interpretation, params: SLIPParams,
                     integrator: str = DEFAULT_INTEGRATOR, sample: int | None = None, seed: int = 0,
                     chunk_pairs: int = 200, workers: int | None = None, scheduler: str | None = None,
