@@ -23,7 +23,7 @@ from slipadapt.experiments.factorial import (
     score_readings,
 )
 from slipadapt.model.grid import Grid
-from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL, Distance
+from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL, Distance, UnfixedScaling
 from slipadapt.model.params import SLIPParams
 from slipadapt.model.rules import all_rule_sets, rules_array
 from slipadapt.simulation.engine import FirstEpisodes, RulePairs, run_lifetimes
@@ -132,3 +132,25 @@ def test_readings_that_differ_only_in_irrelevant_choices_give_the_same_lifetimes
             np.testing.assert_array_equal(mine.end, theirs.end)
             np.testing.assert_array_equal(mine.alpha, theirs.alpha)
             np.testing.assert_array_equal(mine.stiffness, theirs.stiffness)
+
+
+def test_the_report_shows_the_factorial(tmp_path):
+    from slipadapt.results.calibration import load_factorial, save_factorial
+    from slipadapt.study.document import to_markdown
+    from slipadapt.study.report import _factorial_section
+
+    twin = DEFAULT.replace(unfixed_scaling=UnfixedScaling.FIXED_ONLY)
+    assert DEFAULT.unfixed_scaling is UnfixedScaling.ALL
+    result = run_factorial(SLIPParams(), Grid(n_alpha=3, n_stiffness=2), full=0,
+                           readings=[DEFAULT, twin, PAPER_LITERAL])
+    save_factorial(result, tmp_path / "calibrate", {})
+    assert load_factorial(tmp_path / "calibrate")["n_readings"] == 3
+    text = to_markdown(_factorial_section(tmp_path))
+    assert "every reading of the open choices" in text and "The best reading is" in text
+    # the default and its twin that differs only in the scaling of unfixed stiffness amounts (Table 2's rule
+    # sets are all fixed) score alike
+    rows = {r["label"]: r for r in result["readings"]}
+    assert rows[DEFAULT.label()]["errors"] == rows[twin.label()]["errors"]
+    if result["best"]["label"] in (DEFAULT.label(), twin.label()):
+        assert "2 readings tie with it" in text
+    assert _factorial_section(tmp_path / "nothing") == []

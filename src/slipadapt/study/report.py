@@ -220,6 +220,7 @@ def build_report(out_dir: Path) -> list:
                     tuple((s["label"], f"{s['errors']['all']:.2f}", f"{s['errors']['table1']:.2f}",
                            f"{s['errors']['table2']:.2f}", f"{s['errors']['table3']:.2f}",
                            "yes" if s["zigzag_right"] else "no") for s in calibration))]
+    b += _factorial_section(out)
     if timings:
         b += [Heading("How long each part took"),
               Table(("part", "seconds"), tuple((k, f"{v:.1f}") for k, v in timings.items()))]
@@ -270,6 +271,46 @@ def _robustness_section(out: Path) -> list:
             b.append(Image(f"{ROBUSTNESS_DIR}/maps_{reading}.png",
                            f"Figs. 4B, 6B and 7 under Euler at 1 ms (top) and in continuous time (bottom), "
                            f"{reading} reading."))
+    return b
+
+
+def _factorial_section(out: Path) -> list:
+    """The full factorial of readings, if ``out/calibrate`` holds one (``calibrate --factorial``)."""
+    from ..experiments.factorial import SMALL_CLAIMS, SWEEP_CLAIMS
+    from ..results.calibration import load_factorial
+
+    result = load_factorial(out / CALIBRATE_DIR)
+    if result is None:
+        return []
+    texts = SMALL_CLAIMS | SWEEP_CLAIMS
+    best, default = result["best"], result["default"]
+    ties = [r for r in result["readings"] if r["claims_held"] == best["claims_held"]
+            and abs(r["errors"]["all"] - best["errors"]["all"]) < 1e-9]
+    words = (f"All {result['n_readings']} readings of the open choices (every combination of the options of "
+             f"docs/interpretation.md), each scored on the paper's 15 published rates and on {len(SMALL_CLAIMS)} "
+             "claims of the text those rule sets can check, ranked by claims held, then by the mean gap. "
+             f"The best reading is {'the default' if best['is_default'] else best['label']}: mean gap "
+             f"{best['errors']['all']:.2f} points (Table 1 {best['errors']['table1']:.2f}, Table 2 "
+             f"{best['errors']['table2']:.2f}, Table 3 {best['errors']['table3']:.2f}), "
+             f"{best['claims_held']} of {len(SMALL_CLAIMS)} claims.")
+    if len(ties) > 1:
+        words += (f" {len(ties)} readings tie with it: they differ only in choices that the published rule sets "
+                  "cannot feel.")
+    if default is not None and not best["is_default"]:
+        words += f" The default ranks {default['rank']} (mean gap {default['errors']['all']:.2f})."
+    b = [Heading("Calibration: every reading of the open choices"), Paragraph(words),
+         Table(("rank", "reading", "claims held", "mean gap", "Table 1", "Table 2", "Table 3", "Fig. 7"),
+               tuple((str(r["rank"]), r["label"] + (" (default)" if r["is_default"] else ""), str(r["claims_held"]),
+                      f"{r['errors']['all']:.2f}", f"{r['errors']['table1']:.2f}", f"{r['errors']['table2']:.2f}",
+                      f"{r['errors']['table3']:.2f}", _pct(r["fig7"])) for r in result["readings"][:12]))]
+    b.append(Table(("claim", "readings under which it holds"),
+                   tuple((texts[k], f"{sum(r['claims'][k] for r in result['readings'])} of {result['n_readings']}")
+                         for k in SMALL_CLAIMS)))
+    if result["full"]:
+        b.append(Paragraph(f"Both 800-rule sweeps for the {len(result['full'])} best readings: which claims hold "
+                           "under every one of them."))
+        b.append(Table(("claim", f"held under all {len(result['full'])}"),
+                       tuple((texts[k], "yes" if ok else "no") for k, ok in result["held_under_all_full"].items())))
     return b
 
 

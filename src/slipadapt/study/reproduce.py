@@ -49,7 +49,9 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
 
     ``robustness`` also runs (or resumes) the default robustness study (every
     condition, ``robustness_seeds`` seeds of each noisy one, the default
-    readings; :mod:`~slipadapt.experiments.robustness`) into ``out_dir/robustness``.
+    readings; :mod:`~slipadapt.experiments.robustness`) into ``out_dir/robustness``
+    and, on the paper's grid, scores every reading of the open choices
+    (:mod:`~slipadapt.experiments.factorial`) into ``out_dir/calibrate/factorial.json``.
 
     ``search`` also runs (or resumes) the combined search over all 640,000
     pairs (:func:`~slipadapt.experiments.search.run_search`, about an hour on
@@ -110,6 +112,11 @@ def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: 
         timed("robustness", lambda: run_robustness(out_dir / ROBUSTNESS_DIR, list(CONDITIONS.values()),
                                                    parse_readings(DEFAULT_READINGS), grid, progress=progress,
                                                    seeds=robustness_seeds))
+        if grid == Grid():
+            from .jobs import factorial_readings
+
+            timed("factorial readings", lambda: factorial_readings(out_dir / CALIBRATE_DIR, params, grid,
+                                                                   integrator, progress=progress))
     write_json(out_dir / TIMINGS, timings)
     timed("report", lambda: write_report(out_dir))
     write_json(out_dir / TIMINGS, timings)
