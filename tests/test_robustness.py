@@ -193,6 +193,7 @@ def test_cli_draws_exact_beside_euler(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "r" / "maps_default.png").read_bytes()[:4] == b"\x89PNG"
+    assert (tmp_path / "r" / "summary_default.png").read_bytes()[:4] == b"\x89PNG"
     assert "default/exact" in r.stdout and ("Held under every condition" in r.stdout or "Failed:" in r.stdout)
 
 
@@ -344,3 +345,17 @@ def test_noisy_conditions_are_bit_identical_across_thread_counts(condition):
         numba.set_num_threads(old)
     for name in ("end", "episodes", "alpha", "stiffness"):
         np.testing.assert_array_equal(getattr(one, name), getattr(many, name))
+
+
+def test_the_summary_figure_draws_the_intervals_of_noisy_conditions(noisy, tmp_path):
+    from slipadapt.study.figures import plot_condition_summary, save_figure
+
+    _, result = noisy
+    ax = plot_condition_summary(result["conditions"], reading="default")
+    bars = [c for c in ax.containers if hasattr(c, "has_yerr") and c.has_yerr]
+    assert len(bars) == 4 and [t.get_text() for t in ax.get_xticklabels()] == ["paper", "height-5cm", "sense-1m"]
+    # the paper's condition has no interval, a noisy one has
+    segments = bars[2].lines[2][0].get_segments()
+    assert np.ptp(segments[0][:, 1]) == 0 and np.ptp(segments[1][:, 1]) > 0
+    save_figure(ax, tmp_path / "s.png")
+    assert (tmp_path / "s.png").read_bytes()[:4] == b"\x89PNG"

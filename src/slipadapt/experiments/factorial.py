@@ -280,4 +280,5 @@ def run_factorial(params: SLIPParams | None = None, grid: Grid | None = None,
     best = ranked[0]
     return {"readings": ranked, "full": checked, "held_under_all_full": held_all, "best": best,
             "default": default_row, "n_readings": len(ranked), "choices": list(CHOICES),
+            "claims_text": {"small": SMALL_CLAIMS, "sweep": SWEEP_CLAIMS},
             "seconds": {"score": scored, "full": time.perf_counter() - t0 - scored}}

@@ -35,5 +35,5 @@ def load_factorial(out_dir: Path) -> dict | None:
     if not path.exists():
         return None
     result = read_json(path)
-    result["readings"], result["full"], result["best"]
+    result["readings"], result["full"], result["best"], result["claims_text"]["small"]
     return result

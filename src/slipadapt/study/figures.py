@@ -222,3 +222,43 @@ def plot_condition_maps(rows: list[tuple[str, object, object, object, np.ndarray
                                f"[{pair.angle_rule}] + [{pair.stiffness_rule}]",
                          background_label="baseline distance D (m)")
     return axes[0, 0]
+
+
+def plot_condition_summary(summaries: list[dict], ax=None, reading: str | None = None):
+    """The robustness study's headline rates by condition (issue 12): the best angle and stiffness rule sets,
+    the Fig. 7 pair and the baseline, each with its 95% interval over the seeds for a noisy condition.
+
+    ``summaries`` are ``condition.json`` summaries of one reading; the paper's numbers are drawn as
+    dashed lines.
+    """
+    from ..model import paper
+
+    ax = _axes(ax)
+    if ax.figure.get_figwidth() < 9.0:
+        ax.figure.set_size_inches(max(9.0, 0.9 * len(summaries) + 3.0), 5.5)
+    series = (("best angle rule set", "best_angle_rate", lambda s: s["top_angle"][0]["success_rate"], "C0",
+               paper.TABLE1[0][1]),
+              ("best stiffness rule set", "best_stiffness_rate", lambda s: s["top_stiffness"][0]["success_rate"],
+               "C1", paper.TABLE2[0][1]),
+              ("Fig. 7 pair", "fig7_success_rate", lambda s: s["fig7_success_rate"], "C2", paper.FIG7_RATE),
+              ("baseline", "baseline_stable", lambda s: 100.0 * s["baseline_stable"] / s["starts"], "0.4",
+               100.0 * paper.BASELINE_STABLE / 1600))
+    x = np.arange(len(summaries))
+    for n, (label, key, value, colour, published) in enumerate(series):
+        offset = (n - 1.5) * 0.12
+        y = np.array([value(s) for s in summaries])
+        err = np.zeros((2, len(summaries)))
+        for i, s in enumerate(summaries):
+            ci = ((s.get("spread") or {}).get(key) or {}).get("ci95")
+            if ci is not None:
+                scale = 100.0 / s["starts"] if key == "baseline_stable" else 1.0
+                err[:, i] = [y[i] - ci[0] * scale, ci[1] * scale - y[i]]
+        ax.errorbar(x + offset, y, yerr=np.maximum(err, 0.0), fmt="o", color=colour, capsize=3, label=label)
+        ax.axhline(published, color=colour, linestyle="--", linewidth=0.8)
+    ax.set_xticks(x, [s["name"] for s in summaries], rotation=30, ha="right")
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(0, 100)
+    ax.set_title("Headline rates by condition" + (f" ({reading} reading)" if reading else "")
+                 + "; bars: 95% interval over seeds; dashed: the paper")
+    ax.legend(loc="center right", fontsize="small")
+    return ax

@@ -197,12 +197,15 @@ def robustness(out: Path, conditions: list, readings: list[str], grid: Grid, pro
     from ..results.robustness import condition_dir
     from ..results.study_dir import BASELINE_DIR
     from ..results.sweep import load_sweep
-    from .figures import plot_condition_maps
+    from .figures import plot_condition_maps, plot_condition_summary
 
     with locked(out):
         result = run_robustness(out, conditions, readings, grid, progress=progress, seeds=seeds, workers=workers)
         names = {c.name for c in conditions} | {"paper"}
         for reading in readings:
+            mine = [s for s in result["conditions"] if s["reading"] == reading]
+            if mine:
+                _save(plot_condition_summary(mine, reading=reading), Path(out) / f"summary_{reading}.png")
             if {"paper", "exact"} <= names:
                 rows = []
                 for name, label in (("paper", "Euler, Δt = 1 ms"), ("exact", "exact")):

@@ -267,6 +267,10 @@ def _robustness_section(out: Path) -> list:
                     tuple((f"{r['dt']:g}", str(r["stable"]), str(r["exact_stable"]), str(r["differing_cells"]))
                           for r in study["convergence"]))]
     for reading in ("default", "literal"):
+        if (where / f"summary_{reading}.png").exists():
+            b.append(Image(f"{ROBUSTNESS_DIR}/summary_{reading}.png",
+                           f"The headline rates under each condition, {reading} reading, with their 95% interval "
+                           "over the seeds of a noisy condition; dashed lines: the paper's."))
         if (where / f"maps_{reading}.png").exists():
             b.append(Image(f"{ROBUSTNESS_DIR}/maps_{reading}.png",
                            f"Figs. 4B, 6B and 7 under Euler at 1 ms (top) and in continuous time (bottom), "
@@ -276,23 +280,23 @@ def _robustness_section(out: Path) -> list:
 
 def _factorial_section(out: Path) -> list:
     """The full factorial of readings, if ``out/calibrate`` holds one (``calibrate --factorial``)."""
-    from ..experiments.factorial import SMALL_CLAIMS, SWEEP_CLAIMS
     from ..results.calibration import load_factorial
 
     result = load_factorial(out / CALIBRATE_DIR)
     if result is None:
         return []
-    texts = SMALL_CLAIMS | SWEEP_CLAIMS
+    small = result["claims_text"]["small"]
+    texts = small | result["claims_text"]["sweep"]
     best, default = result["best"], result["default"]
     ties = [r for r in result["readings"] if r["claims_held"] == best["claims_held"]
             and abs(r["errors"]["all"] - best["errors"]["all"]) < 1e-9]
     words = (f"All {result['n_readings']} readings of the open choices (every combination of the options of "
-             f"docs/interpretation.md), each scored on the paper's 15 published rates and on {len(SMALL_CLAIMS)} "
+             f"docs/interpretation.md), each scored on the paper's 15 published rates and on {len(small)} "
              "claims of the text those rule sets can check, ranked by claims held, then by the mean gap. "
              f"The best reading is {'the default' if best['is_default'] else best['label']}: mean gap "
              f"{best['errors']['all']:.2f} points (Table 1 {best['errors']['table1']:.2f}, Table 2 "
              f"{best['errors']['table2']:.2f}, Table 3 {best['errors']['table3']:.2f}), "
-             f"{best['claims_held']} of {len(SMALL_CLAIMS)} claims.")
+             f"{best['claims_held']} of {len(small)} claims.")
     if len(ties) > 1:
         words += (f" {len(ties)} readings tie with it: they differ only in choices that the published rule sets "
                   "cannot feel.")
@@ -305,7 +309,7 @@ def _factorial_section(out: Path) -> list:
                       f"{r['errors']['table3']:.2f}", _pct(r["fig7"])) for r in result["readings"][:12]))]
     b.append(Table(("claim", "readings under which it holds"),
                    tuple((texts[k], f"{sum(r['claims'][k] for r in result['readings'])} of {result['n_readings']}")
-                         for k in SMALL_CLAIMS)))
+                         for k in small)))
     if result["full"]:
         b.append(Paragraph(f"Both 800-rule sweeps for the {len(result['full'])} best readings: which claims hold "
                            "under every one of them."))
