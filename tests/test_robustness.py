@@ -223,6 +223,8 @@ def test_reproduce_with_robustness_adds_its_section(tmp_path):
     text = (tmp_path / "report.md").read_text()
     assert "do the conclusions survive other integrators" in text and "default/exact" in text
     assert "default/sense-1m" in text and "2 seeds" in text
+    assert "as Euler's step shrinks towards continuous time" in text and "| Euler 0.1 ms | exact |" in text
+    assert (tmp_path / "robustness" / "summary_default.png").exists()
     assert (tmp_path / "robustness" / "maps_default.png").exists()
 
 

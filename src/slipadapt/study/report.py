@@ -261,6 +261,21 @@ def _robustness_section(out: Path) -> list:
                        "held only if it held under every seed, and ρ is the mean of the seeds' ρ."))
     b.append(Table(("reading/condition", "seeds", "baseline", "best angle", "best stiffness", "Fig. 7 pair",
                     "Spearman ρ angle", "Spearman ρ stiffness", "claims held"), tuple(rows)))
+    for reading in dict.fromkeys(c["reading"] for c in study["conditions"]):
+        steps = [c for c in study["conditions"] if c["reading"] == reading and not c.get("seeds")
+                 and (c["integrator"] == "exact" or c["name"].startswith(("paper", "euler-")))]
+        steps.sort(key=lambda c: (c["integrator"] == "exact", -c["dt"]))
+        if len(steps) > 1 and steps[-1]["integrator"] == "exact":
+            head = ("rule set", "paper") + tuple("exact" if c["integrator"] == "exact"
+                                                 else f"Euler {c['dt'] * 1e3:g} ms" for c in steps)
+            rows = []
+            for table in ("table1", "table2"):
+                for n, entry in enumerate(steps[0][table]):
+                    rows.append((f"{'Table 1' if table == 'table1' else 'Table 2'} #{n + 1} [{entry['rule']}]",
+                                 _pct(entry["paper"])) + tuple(_pct(c[table][n]["success_rate"]) for c in steps))
+            rows.append(("Fig. 7 pair", _pct(paper.FIG7_RATE)) + tuple(_pct(c["fig7_success_rate"]) for c in steps))
+            b += [Paragraph(f"The paper's rule sets as Euler's step shrinks towards continuous time ({reading} "
+                            "reading):"), Table(head, tuple(rows))]
     if study.get("convergence"):
         b += [Paragraph("Euler's baseline map against the continuous-time one, by step:"),
               Table(("Δt (s)", "stable (Euler)", "stable (exact)", "cells that differ"),
