@@ -288,8 +288,8 @@ def verdict(summaries: list[dict]) -> dict:
             parts.append(f"{'and ' if parts else ''}under {', '.join(shown)}"
                          + ("" if at_paper or whole else ", though it holds under the paper's condition"))
         words.append(f"Failed {'; '.join(parts)}: {text}.")
-    flipped = [w for where in failed.values() for w in where
-               if not any(f"paper ({w.rsplit('(', 1)[1]}" == x for x in where)]
+    flipped = list(dict.fromkeys(w for where in failed.values() for w in where
+                                 if not any(f"paper ({w.rsplit('(', 1)[1]}" == x for x in where)))
     if failed and not flipped and len(runs_of) and any(len(r) > 1 for r in runs_of.values()):
         words.append("No claim that holds under the paper's own condition fails under another one: every "
                      "failure above is already there at Euler, 1 ms.")
