@@ -260,5 +260,5 @@ def plot_condition_summary(summaries: list[dict], ax=None, reading: str | None =
     ax.set_ylim(0, 100)
     ax.set_title("Headline rates by condition" + (f" ({reading} reading)" if reading else "")
                  + "; bars: 95% interval over seeds; dashed: the paper")
-    ax.legend(loc="center right", fontsize="small")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     return ax
