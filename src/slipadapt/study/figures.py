@@ -249,7 +249,8 @@ def plot_condition_summary(summaries: list[dict], ax=None, reading: str | None =
         y = np.array([value(s) for s in summaries])
         err = np.zeros((2, len(summaries)))
         for i, s in enumerate(summaries):
-            ci = ((s.get("spread") or {}).get(key) or {}).get("ci95")
+            best = {"best_angle_rate": "top_angle", "best_stiffness_rate": "top_stiffness"}.get(key)
+            ci = s[best][0].get("ci95") if best else ((s.get("spread") or {}).get(key) or {}).get("ci95")
             if ci is not None:
                 scale = 100.0 / s["starts"] if key == "baseline_stable" else 1.0
                 err[:, i] = [y[i] - ci[0] * scale, ci[1] * scale - y[i]]

@@ -246,7 +246,10 @@ def _robustness_section(out: Path) -> list:
         spread = c.get("spread") or {}
 
         def shown(key, value, fmt):
-            ci = (spread.get(key) or {}).get("ci95")
+            # the best rule sets are those of the best mean rate: their own interval, not the per-seed best's
+            own = {"best_angle_rate": c["top_angle"][0].get("ci95"),
+                   "best_stiffness_rate": c["top_stiffness"][0].get("ci95")}
+            ci = own[key] if key in own else (spread.get(key) or {}).get("ci95")
             return f"{value:{fmt}}" + (f" ({ci[0]:{fmt}}–{ci[1]:{fmt}})" if ci else "")
 
         rows.append((f"{c['reading']}/{c['name']}", f"{seeds} seeds" if seeds else "—",
