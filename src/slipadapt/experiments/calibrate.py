@@ -58,13 +58,8 @@ class Score:
         return self.table3[-1]
 
     def errors(self) -> dict[str, float]:
-        """Mean absolute error per published group, and over all 15 numbers."""
-        t1 = [abs(a - b) for a, (_, b) in zip(self.table1, paper.TABLE1)]
-        t2 = [abs(a - b) for a, (_, b) in zip(self.table2, paper.TABLE2)]
-        t3 = [abs(a - b) for a, (*_, b) in zip(self.table3, paper.TABLE3)]
-        return {"table1": float(np.mean(t1)), "table2": float(np.mean(t2)),
-                "table3": float(np.mean(t3)), "fig7": abs(self.fig7 - paper.FIG7_RATE),
-                "all": float(np.mean(t1 + t2 + t3))}
+        """Mean absolute error per published group, and over all 15 numbers (:func:`gaps`)."""
+        return gaps(self.table1, self.table2, self.table3)
 
     def summary(self) -> dict:
         """JSON-ready form."""
@@ -72,6 +67,16 @@ class Score:
                 "table1": list(self.table1), "table2": list(self.table2), "table3": list(self.table3),
                 "fig7": self.fig7, "zigzag_right": self.zigzag_right, "errors": self.errors(),
                 "sweep": self.sweep, "seconds": self.seconds}
+
+
+def gaps(table1, table2, table3) -> dict[str, float]:
+    """Mean absolute gap (points) to the paper per group (the rates of Tables 1, 2 and 3, in the paper's
+    order), Fig. 7's (Table 3's last row), and over all 15 numbers."""
+    t1 = [abs(a - b) for a, (_, b) in zip(table1, paper.TABLE1)]
+    t2 = [abs(a - b) for a, (_, b) in zip(table2, paper.TABLE2)]
+    t3 = [abs(a - b) for a, (*_, b) in zip(table3, paper.TABLE3)]
+    return {"table1": float(np.mean(t1)), "table2": float(np.mean(t2)), "table3": float(np.mean(t3)),
+            "fig7": abs(table3[-1] - paper.FIG7_RATE), "all": float(np.mean(t1 + t2 + t3))}
 
 
 def _rates(end: np.ndarray) -> tuple[float, ...]:

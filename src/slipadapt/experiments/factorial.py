@@ -10,7 +10,7 @@ needs only their lifetimes from the 1600 starts, not whole sweeps:
 
 * the numbers: the rates of Table 1's 5 angle rule sets, Table 2's 5
   stiffness rule sets and Table 3's 5 pairs (Fig. 7's is its last), as the
-  mean absolute gap in points (:func:`~slipadapt.experiments.calibrate.Score.errors`);
+  mean absolute gap in points (:func:`~slipadapt.experiments.calibrate.gaps`);
 * the claims of the text that those lifetimes can check (:data:`SMALL_CLAIMS`).
 
 All readings that share a meaning of D run in one kernel call per kind of
@@ -37,7 +37,7 @@ from ..model.params import SLIPParams
 from ..model.rules import RuleSet, all_rule_sets, rules_array
 from ..model.status import LifetimeEnd
 from ..simulation.engine import FirstEpisodes, RulePairs, matching_first, run_lifetimes
-from .calibrate import zigzags_away
+from .calibrate import gaps, zigzags_away
 
 CHOICES: tuple[str, ...] = tuple(f.name for f in fields(Interpretation) if f.name not in
                                  ("stiffness_factor", "max_episodes", "alpha_min", "alpha_max"))
@@ -203,15 +203,6 @@ def score_readings(readings: list[Interpretation] | None = None, params: SLIPPar
     for row in ranked:
         row["seconds"] = seconds / len(ranked)
     return ranked
-
-
-def gaps(table1, table2, table3) -> dict:
-    """Mean absolute gap (points) to the paper per group (Tables 1, 2, 3), Fig. 7's, and over all 15."""
-    t1 = [abs(a - b) for a, (_, b) in zip(table1, paper.TABLE1)]
-    t2 = [abs(a - b) for a, (_, b) in zip(table2, paper.TABLE2)]
-    t3 = [abs(a - b) for a, (*_, b) in zip(table3, paper.TABLE3)]
-    return {"table1": float(np.mean(t1)), "table2": float(np.mean(t2)), "table3": float(np.mean(t3)),
-            "fig7": abs(table3[-1] - paper.FIG7_RATE), "all": float(np.mean(t1 + t2 + t3))}
 
 
 def column_alike(rates: np.ndarray) -> bool:
