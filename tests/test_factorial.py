@@ -18,7 +18,7 @@ from slipadapt.experiments.factorial import (
     SMALL_CLAIMS,
     SWEEP_CLAIMS,
     all_readings,
-    column_alike,
+    redundant_columns,
     run_factorial,
     score_readings,
 )
@@ -84,12 +84,24 @@ def test_scores_agree_with_the_calibration_of_one_reading():
     assert keys == sorted(keys)
 
 
-def test_column_similarity_claim():
+def test_redundant_columns_are_those_where_r5_changes_no_rate():
     rng = np.random.default_rng(0)
-    spread = np.array([1, 9, 9, 1, 9, 1, 9, 1], float)
-    rates = np.concatenate([50 + s * rng.standard_normal(100) for s in spread])
-    assert column_alike(rates)
-    assert not column_alike(np.concatenate([50 + s * rng.standard_normal(100) for s in spread[::-1]]))
+    rates = rng.uniform(0, 100, (8, 10, 10))
+    rates[[1, 3]] = rates[[1, 3], :, :1]  # the same rate for every R5
+    assert redundant_columns(rates.ravel()) == [1, 3]
+    rates[3, 4, 7] += 0.0625
+    assert redundant_columns(rates.ravel()) == [1]
+
+
+def test_r5_is_redundant_where_the_learning_step_never_reads_it():
+    """Under the text's pairing (R4 after an improvement, R5 after a worsening), an Increase rule set worsens
+    into a decrease (R3) and a Decrease rule set into an increase (R2): R5 is never read where that move is
+    Unfixed, i.e. in columns (Increase, ·, Unfixed) and (Decrease, Unfixed, ·)."""
+    first = FirstEpisodes.run(Grid(n_alpha=6, n_stiffness=5), SLIPParams(duration=4.0))
+    rates = 100.0 * run_lifetimes(RulePairs.one_parameter("angle", rules_array(all_rule_sets())), first,
+                                  PAPER_LITERAL.replace(max_episodes=20)).successes / 30
+    found = redundant_columns(rates)
+    assert {1, 3, 6, 7} <= set(found)
 
 
 def test_run_factorial_sweeps_the_best_readings():

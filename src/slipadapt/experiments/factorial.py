@@ -59,8 +59,8 @@ SWEEP_CLAIMS = {
     "top5_stiffness_share_first_three": "the top 5 stiffness rule sets share their first three rules (Table 2)",
     "paper_best_angle_is_ours": "Table 1's best angle rule set is the sweep's best",
     "paper_best_stiffness_is_ours": "Table 2's best stiffness rule set is the sweep's best",
-    "redundant_columns_alike": "Figs. 4A and 6A: columns 1, 4, 6 and 8 hold areas of similar rates (R5 redundant "
-                               "there)",
+    "redundant_columns_alike": "Figs. 4A and 6A: R5 is redundant (changes no rate) in columns 1, 4, 6 and 8 and "
+                               "only there",
     "best_pairs_use_best_angle_rule": "the 5 best of the 25 pairs of the sweeps' top fives all use the best angle "
                                       "rule set (Table 3)",
 }
@@ -205,13 +205,18 @@ def score_readings(readings: list[Interpretation] | None = None, params: SLIPPar
     return ranked
 
 
-def column_alike(rates: np.ndarray) -> bool:
-    """Figs. 4A/6A's caption: columns 1, 4, 6 and 8 (100 rule sets each, in the order of
-    :func:`~slipadapt.model.rules.all_rule_sets`) hold areas of similar rates. Held if each of those columns
-    spreads its rates (standard deviation) less than every other column does."""
-    cols = np.asarray(rates, dtype=np.float64).reshape(8, 100).std(axis=1)
-    alike, others = cols[[0, 3, 5, 7]], cols[[1, 2, 4, 6]]
-    return bool(alike.max() < others.min())
+CAPTION_COLUMNS = (0, 3, 5, 7)
+"""Figs. 4A and 6A's "1st, 4th, 6th and 8th columns", 0-based in the order of
+:func:`~slipadapt.model.rules.all_rule_sets`."""
+
+
+def redundant_columns(rates) -> list[int]:
+    """The columns (0-based; 100 rule sets each, by R4 then R5, as :func:`~slipadapt.model.rules.all_rule_sets`
+    orders them) in which R5 changes no rate: for every R4, the 10 rule sets that differ only in R5 succeed
+    equally often. The captions of Figs. 4A and 6A put "areas of similar success rates" there, "due to the
+    redundancy of Rule A5"."""
+    blocks = np.asarray(rates, dtype=np.float64).reshape(8, 10, 10)
+    return [c for c in range(8) if (np.ptp(blocks[c], axis=1) == 0).all()]
 
 
 def sweep_claims(reading: Interpretation, first: FirstEpisodes) -> dict:
@@ -231,9 +236,10 @@ def sweep_claims(reading: Interpretation, first: FirstEpisodes) -> dict:
         claims[f"top5_{name}_share_first_three"] = len({t.column for t in top}) == 1
         claims[f"paper_best_{name}_is_ours"] = top[0] == published[0][0]
         out[name] = {"best": str(top[0]), "best_rate": float(rates[order[0]]),
-                     "beat_baseline": int((rates > base).sum()), "columns_alike": column_alike(rates),
+                     "beat_baseline": int((rates > base).sum()), "r5_redundant_columns": redundant_columns(rates),
                      "top": [{"rule": str(t), "success_rate": float(rates[i])} for t, i in zip(top, order[:5])]}
-    claims["redundant_columns_alike"] = out["angle"]["columns_alike"] and out["stiffness"]["columns_alike"]
+    claims["redundant_columns_alike"] = all(out[p]["r5_redundant_columns"] == list(CAPTION_COLUMNS)
+                                            for p in ("angle", "stiffness"))
     ai, si = np.repeat(np.arange(5), 5), np.tile(np.arange(5), 5)
     pairs = _rates(run_lifetimes(RulePairs(rules_array(tops["angle"])[ai], rules_array(tops["stiffness"])[si],
                                            True, True), first, reading).end)
