@@ -338,8 +338,9 @@ def _factorial(out, params, integrator: str, full: int, as_json: bool) -> None:
     from ..study import jobs
 
     n = len(all_readings())
-    _plan_lifetimes(Grid(), params, DEFAULT, n * 35 + full * 2 * N_RULE_SETS, max(BATCH_READINGS * 25, N_RULE_SETS),
-                    kept=0)
+    # 15 rule sets and pairs per reading; the best readings' sweeps hold 800 rule sets per call
+    _plan_lifetimes(Grid(), params, DEFAULT, n * 15 + full * (2 * N_RULE_SETS + 25),
+                    max(BATCH_READINGS * 5, N_RULE_SETS), kept=0)
     result = jobs.factorial_readings(out, params, Grid(), integrator, full=full, progress=True)
     lines = [f"{result['n_readings']} readings; claims held (of {len(SMALL_CLAIMS)}) and mean |gap| (points) "
              "over Tables 1–3, best first:"]

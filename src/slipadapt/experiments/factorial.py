@@ -67,8 +67,8 @@ SWEEP_CLAIMS = {
 """The claims each of the best readings is checked against with both sweeps, by key."""
 
 BATCH_READINGS = 128
-"""Readings per kernel call (the 25 pairs of 128 readings from 1600 starts: 5.1 million lifetimes, about
-200 MB of results); readings in a call share each start's episode memo."""
+"""Readings per kernel call (Table 3's 5 pairs under 128 readings from 1600 starts: a million lifetimes,
+about 40 MB of results); readings in a call share each start's episode memo."""
 
 OSCILLATION_SHARE = 0.2
 """``oscillation_unique_to_top``: each of Table 1's ranks 2–5 may have at most this share of rank 1's
