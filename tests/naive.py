@@ -68,6 +68,58 @@ def naive_euler_episode(alpha_deg, k, m=80.0, l0=1.0, g=9.81, dt=0.001, n_steps=
     return NaiveEpisode(False, x, n_steps, touchdowns, x, y, vx, vy, path, foot, n_steps * dt)
 
 
+def naive_height(ground, cells, x):
+    """h(x) of a Ground, m, written from its docstring: 0 left of X (and of x = 0 for rough ground)."""
+    if ground.kind == "flat":
+        return 0.0
+    start = 0.0 if ground.kind == "rough" else ground.step_x
+    if not x >= start:
+        return 0.0
+    if ground.kind == "step":
+        return ground.step_height
+    if ground.kind == "stairs":
+        return ground.step_height * (float(math.floor((x - start) / ground.step_length)) + 1.0)
+    segment = (x - start) / ground.segment
+    last = len(cells) - 1
+    return float(cells[last if not segment < last else int(segment)])  # past the last cell: the last height
+
+
+def naive_ground_episode(alpha_deg, k, height, m=80.0, l0=1.0, g=9.81, dt=0.001, n_steps=10000,
+                         x=0.0, y=1.0, vx=5.0, vy=0.0) -> NaiveEpisode:
+    """:func:`naive_euler_episode` over the ground ``height(x)`` (docs/conventions.md, issue 13)."""
+    alpha = alpha_deg * (math.pi / 180.0)
+    tip_below_body = l0 * math.sin(alpha)  # the leg's tip is this far below the body in flight
+    tip_ahead = l0 * math.cos(alpha)  # and this far ahead of it
+    in_stance = False
+    foot = foot_height = None
+    touchdowns = 0
+    path = 0.0
+    for step in range(1, n_steps + 1):
+        if in_stance:
+            leg = leg_length(x - foot, y - foot_height)
+            push = (k / m) * (l0 - leg) / leg
+            ax, ay = push * (x - foot), push * (y - foot_height) - g
+        else:
+            ax, ay = 0.0, -g
+        previous_x, previous_y = x, y
+        path += abs(dt * vx)
+        x, y, vx, vy = x + dt * vx, y + dt * vy, vx + dt * ax, vy + dt * ay
+        if y < height(x):
+            return NaiveEpisode(True, x, step, touchdowns, x, y, vx, vy, path, foot, step * dt)
+        if in_stance:
+            if leg_length(x - foot, y - foot_height) >= l0:
+                in_stance = False
+        else:
+            tip_before = previous_y - tip_below_body
+            tip_after = y - tip_below_body
+            if tip_before > height(previous_x + tip_ahead) and tip_after <= height(x + tip_ahead):
+                in_stance = True
+                touchdowns += 1
+                foot = x + tip_ahead
+                foot_height = height(foot)
+    return NaiveEpisode(False, x, n_steps, touchdowns, x, y, vx, vy, path, foot, n_steps * dt)
+
+
 def naive_distance(ep: NaiveEpisode, distance: str, vx0: float) -> float:
     """D of an episode under each reading of "the distance the SLIP model has traveled"."""
     if distance == "path_length":
@@ -100,11 +152,14 @@ def naive_change(rule, better, delta, opt, fixed_scale, unfixed_scale):
     return amount if increase else -amount
 
 
-def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params, exact=False, noise=None):
+def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params, exact=False, noise=None,
+                   world=None):
     """A lifetime written straight from §2.2 and the interpretation; returns (end, log rows).
 
     Episodes are :func:`naive_euler_episode`, or with ``exact`` :func:`naive_exact_episode`.
     ``noise(i)``, if given, is added to episode i's D before the learner sees it (sensing noise).
+    ``world(i)``, if given, is episode i's (height function, leg stiffness factor, added mass in kg):
+    the episode is :func:`naive_ground_episode` with stiffness k·factor and mass m + added mass.
     """
     opt = interp.to_dict()
     angle_scale = 180.0 / math.pi if opt["angle_unit"] == "radians" else 1.0
@@ -116,7 +171,13 @@ def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params, exact
     log = []
     stable = False
     for i in range(interp.max_episodes):
-        ep = naive_exact_episode(alpha, k, params) if exact else naive_euler_episode(alpha, k, **kw)
+        if world is not None:
+            height, factor, added = world(i)
+            ep = naive_ground_episode(alpha, k * factor, height, **dict(kw, m=kw["m"] + added))
+        elif exact:
+            ep = naive_exact_episode(alpha, k, params)
+        else:
+            ep = naive_euler_episode(alpha, k, **kw)
         distance = naive_distance(ep, opt["distance"], params.vx0)
         if noise is not None:
             distance = distance + noise(i)

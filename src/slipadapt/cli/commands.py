@@ -155,6 +155,7 @@ def lifetime(alpha, stiffness, integrator, as_json, **kw):
 
     angle_rule, stiffness_rule, rule = learner_from(kw)
     interp, params = interpretation_from(kw), params_from(kw)
+    params.environment.check_episodes(interp.max_episodes)
     limits.check_lifetimes(1, interp.max_episodes, params.n_steps, 1)
     res = run_lifetime(alpha, stiffness, angle_rule, stiffness_rule, interp, params, integrator, rule)
     lines = [f"lifetime from α = {res.alpha0:g}°, k = {res.stiffness0:g} N/m ({res.integrator})"]

@@ -106,13 +106,60 @@ def model_options(f):
         click.option("--height", "y0", type=Number(limits.HEIGHT), default=d.y0, show_default=True,
                      help=f"Start (apex) height, m, {limits.HEIGHT}."),
     ]
-    for opt in reversed(opts):
+    for opt in reversed(opts + environment_options):
         f = opt(f)
     return f
 
 
 def params_from(kw: dict) -> SLIPParams:
-    return SLIPParams(**{k: kw.pop(k) for k in ("mass", "rest_length", "gravity", "dt", "duration", "vx0", "y0")})
+    environment = environment_from(kw)
+    return SLIPParams(**{k: kw.pop(k) for k in ("mass", "rest_length", "gravity", "dt", "duration", "vx0", "y0")},
+                      environment=environment)
+
+
+environment_options = [
+    click.option("--ground", type=Choice(["flat", "step", "stairs", "rough"]), default="flat", show_default=True,
+                 help="Ground profile h(x) (docs/conventions.md): flat; step (--step-x, --step-height); stairs "
+                      "(--step-x, --step-length, --step-height); rough (--roughness, --segment, --ground-seed)."),
+    click.option("--step-x", type=Number(limits.STEP_X), help=f"Where the step or the stairs begin, m, {limits.STEP_X}."),
+    click.option("--step-height", type=Number(limits.STEP_HEIGHT),
+                 help=f"Height H of the step or of each stair, m, {limits.STEP_HEIGHT}, negative for down; |H| below "
+                      "--height."),
+    click.option("--step-length", type=Number(limits.STEP_LENGTH),
+                 help=f"One stair every L metres, {limits.STEP_LENGTH}."),
+    click.option("--roughness", type=Number(limits.ROUGHNESS),
+                 help=f"σ of the rough ground's segment heights, m, {limits.ROUGHNESS}."),
+    click.option("--segment", type=Number(limits.SEGMENT), help=f"Length of each rough segment, m, {limits.SEGMENT}."),
+    click.option("--ground-seed", type=Number(limits.SEED), help=f"Seed of the rough ground (numpy default_rng), "
+                                                                  f"{limits.SEED}; default 0."),
+    click.option("--ground-per-episode", is_flag=True,
+                 help="Every episode meets new rough ground, drawn from the seed and the episode's index."),
+    click.option("--ground-change-after", type=Number(limits.CHANGE_EPISODE), metavar="N",
+                 help=f"Flat ground for the first N episodes of a lifetime, then the --ground profile, "
+                      f"{limits.CHANGE_EPISODE}."),
+    click.option("--wear", type=Number(limits.WEAR), default=0.0, show_default=True,
+                 help=f"The leg keeps k·(1 − W)^i of the commanded stiffness in episode i (0-based), W {limits.WEAR}."),
+    click.option("--load-after", type=Number(limits.CHANGE_EPISODE), metavar="N",
+                 help=f"From episode N (0-based) on, the body carries --load, {limits.CHANGE_EPISODE}."),
+    click.option("--load", type=Number(limits.LOAD), help=f"Mass added from --load-after on, kg, {limits.LOAD}."),
+]
+"""The environment (issue 13, :mod:`slipadapt.model.environment`): every command that runs episodes has them."""
+
+
+def environment_from(kw: dict):
+    """The :class:`~slipadapt.model.environment.Environment` of the options (removed from ``kw``)."""
+    from ..model.environment import Environment, Ground
+
+    names = ("step_x", "step_height", "step_length", "roughness", "segment")
+    profile = {k: kw.pop(k) for k in names}
+    kind, seed = kw.pop("ground"), kw.pop("ground_seed")
+    if seed is not None and kind != "rough":
+        raise InputError(f"--ground-seed applies to --ground rough, not {kind}")
+    if kw["load_after"] is not None and kw["load"] is None:
+        raise InputError("--load-after needs --load M, the mass in kg the body carries")
+    ground = Ground(kind, seed=0 if seed is None else seed, **profile)
+    return Environment(ground, per_episode=kw.pop("ground_per_episode"), change_after=kw.pop("ground_change_after"),
+                       wear=kw.pop("wear"), load_after=kw.pop("load_after"), load=kw.pop("load") or 0.0)
 
 
 def grid_options(f):
@@ -233,7 +280,9 @@ def study_options(f):
 
 
 def study_from(kw: dict):
-    return grid_from(kw), interpretation_from(kw), params_from(kw)
+    grid, interp, params = grid_from(kw), interpretation_from(kw), params_from(kw)
+    params.environment.check_episodes(interp.max_episodes)
+    return grid, interp, params
 
 
 integrator_option = click.option(

@@ -5,6 +5,7 @@ their results into preallocated float64 arrays; these constants name the
 slots, so that no kernel carries a literal index.
 """
 
+from ..model.environment import GROUND_FIELDS
 from ..model.interpretation import INTERPRETATION_FIELDS
 from ..model.params import PARAM_FIELDS
 
@@ -78,3 +79,11 @@ E_DISTANCE = 2  # D_i, m
 E_DELTA = 3  # ΔD_i = D_i - D_{i-1}, m (NaN where the interpretation has none)
 E_STABLE = 4  # 1.0 if the episode was stable
 N_LOG = 5
+
+# Slots of a ground row (Ground.row order): the profile, then its segment heights from G_CELL0 on.
+G_KIND = GROUND_FIELDS.index("kind")  # a GroundKind code
+G_X = GROUND_FIELDS.index("x")  # X of a step or of the stairs, m
+G_LENGTH = GROUND_FIELDS.index("length")  # L of the stairs or of the rough segments, m
+G_HEIGHT = GROUND_FIELDS.index("height")  # H of a step or of each stair, m
+G_CELLS = GROUND_FIELDS.index("cells")  # number of rough segments
+G_CELL0 = len(GROUND_FIELDS)

@@ -51,12 +51,15 @@ from ..model.interpretation import (
 from ..model.status import EpisodeEnd, LifetimeEnd
 from .euler import euler_episode
 from .exact import exact_record
+from .ground import ground_episode
 from .layout import (
     E_ALPHA,
     E_DELTA,
     E_DISTANCE,
     E_STABLE,
     E_STIFFNESS,
+    G_CELL0,
+    G_KIND,
     I_ALPHA_MAX,
     I_ALPHA_MIN,
     I_AMOUNT_PAIRING,
@@ -82,6 +85,7 @@ from .layout import (
     O_PATH,
     O_STANCE_PHASES,
     O_STEPS,
+    P_MASS,
     P_VX0,
     R_DECREASE_FIXED,
     R_DIRECTION,
@@ -156,16 +160,27 @@ def simulate(integrator, alpha, k, p, n_steps, rec):
 
 
 @_jit_inline
-def memo_episode(integrator, alpha, k, interp, p, n_steps, rec, memos, j):
-    """(status, D) of the episode at (α, k), from memo ``j`` if it holds it, else simulated and stored.
+def simulate_on(integrator, alpha, k, p, grounds, q, n_steps, rec):
+    """:func:`simulate` over ground row ``q`` of ``grounds`` (:mod:`~slipadapt.kernels.ground`): the flat
+    kernels where the row is flat ground, so that flat ground computes exactly what it always did."""
+    if grounds[q, G_KIND] == 0.0:
+        return simulate(integrator, alpha, k, p, n_steps, rec)
+    return ground_episode(alpha, k, p, grounds, q, n_steps, rec)
 
-    An episode is a pure function of (α, k) for fixed ``p`` and integrator,
-    so a memo hit is bit for bit what a new run would give.
+
+@_jit_inline
+def memo_episode(integrator, alpha, k, interp, p, grounds, q, n_steps, rec, memos, j):
+    """(status, D) of the episode at (α, k) over ground ``q``, from memo ``j`` if it holds it, else
+    simulated and stored.
+
+    An episode is a pure function of (α, k) for fixed ``p``, ground and
+    integrator, so a memo hit is bit for bit what a new run would give; the
+    caller gives each combination of ground and mass its own memo ``j``.
     """
     status, distance, _ = recall_episode(memos, j, alpha, k)
     if status >= 0:
         return status, distance
-    status = simulate(integrator, alpha, k, p, n_steps, rec)
+    status = simulate_on(integrator, alpha, k, p, grounds, q, n_steps, rec)
     distance = episode_distance(status, rec, interp, p)
     store_episode(memos, j, alpha, k, status, distance, rec[O_STEPS])
     return status, distance
@@ -377,22 +392,48 @@ def record_lifetime(out, e, alpha, k, distance):
     out[L_DISTANCE] = distance
 
 
+def fixed_world(max_episodes: int) -> tuple:
+    """The environment form (:func:`lifetime`'s ``env``) of the paper's world: flat ground, no wear, no load."""
+    return (np.zeros((1, G_CELL0)), np.zeros(max_episodes, np.int64), np.ones(max_episodes),
+            np.zeros(max_episodes, np.int64), int(max_episodes), 0.0)
+
+
+def env_memos(env) -> int:
+    """Memos one start needs under ``env``: one per combination of ground and mass its episodes meet."""
+    return int(env[3].max()) + 1 if env[3].size else 1
+
+
 @_jit
 def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_status, first_d, memory, memos, j,
-             out, log, s):
+             out, log, s, env):
     """Run the lifetime of rule pair ``r`` of ``learner`` from start ``s`` at (α0 in degrees, k0 in N/m);
     return a :class:`LifetimeEnd` code.
 
     ``integrator`` is an integrator code. If ``first_status`` ≥ 0 the first
     episode is not run but taken as (``first_status``, ``first_d``), since
     every lifetime starts with its baseline episode. ``memos``
-    (:func:`~slipadapt.kernels.memo.new_memos`) and ``j`` are the episode memo
-    to use, and row ``j`` of ``memory`` the user rule's slots, zeroed first. ``out`` (length N_LIFE) receives the
+    (:func:`~slipadapt.kernels.memo.new_memos`) and ``j`` are the episode memos
+    to use (``j`` … ``j`` + :func:`env_memos` − 1), and row ``j`` of ``memory`` the user rule's slots, zeroed
+    first. ``out`` (length N_LIFE) receives the
     outcome; ``log`` (max_episodes × N_LOG, or 0 rows for none) one row per episode. The learner
     sees each D through the sensing noise of ``interp`` (:func:`~slipadapt.kernels.sensing.sensed`,
     keyed on ``s``), so the log and the record hold the D it saw.
+
+    ``env`` = (grounds, ground of each episode, stiffness decay of each
+    episode, memo of each episode, first loaded episode, load in kg) is what
+    each episode meets (:class:`~slipadapt.model.environment.Environment`):
+    episode e runs over ground row ``ground[e]`` with the leg's stiffness
+    k·decay[e] and, from the first loaded episode on, mass m + load. The
+    learner sees and adapts the stiffness it commands, k; the log holds k.
+    :func:`fixed_world` is the paper's world, in which this is the lifetime
+    without an environment, operation for operation (k·1.0 = k).
     """
+    grounds, ground_of, decay, memo_of, load_from, load = env
     rec = np.empty(N_OUT)
+    loaded = p
+    if load_from < int(interp[I_MAX_EPISODES]):
+        loaded = p.copy()
+        loaded[P_MASS] = p[P_MASS] + load
     alpha = alpha0
     k = k0
     d_prev = 0.0
@@ -402,7 +443,9 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
             status = first_status
             distance = first_d
         else:
-            status, distance = memo_episode(integrator, alpha, k, interp, p, n_steps, rec, memos, j)
+            pe = loaded if e >= load_from else p
+            status, distance = memo_episode(integrator, alpha, k * decay[e], interp, pe, grounds, ground_of[e],
+                                            n_steps, rec, memos, j + memo_of[e])
         code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, status,
                                                sensed(distance, interp, s, e), interp, memory, j, log)
         if code != CONTINUE:
@@ -412,21 +455,22 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
 
 
 def _lifetime_batch(tasks, n_task_starts, learner, integrator, alpha0, k0, first_status, first_d, interp, ps,
-                    prow, n_steps, rows, table_size, status, out):
+                    prow, n_steps, rows, table_size, status, out, env, n_memos):
     no_log = np.empty((0, N_LOG))
     n_pairs = rule_pairs(learner)
     for t in nb.prange(tasks.shape[0]):
-        # one memo per task, cleared for each start: all the start's pairs share it, because the
-        # same (α, k) recurs across rule sets from the same start
-        memos = new_memos(1, rows, N_MEMO_VALUES, table_size)
+        # one memo per task (and per ground and mass of the environment), cleared for each start: all the
+        # start's pairs share it, because the same (α, k) recurs across rule sets from the same start
+        memos = new_memos(n_memos, rows, N_MEMO_VALUES, table_size)
         memory = np.zeros((1, MEMORY_SLOTS))
         for i in range(n_task_starts[t]):
             s = tasks[t, i]
             p = ps[prow[s]]
-            clear(memos, 0)
+            for m in range(n_memos):
+                clear(memos, m)
             for r in range(n_pairs):
                 status[r, s] = lifetime(learner, r, integrator, alpha0[s], k0[s], interp, p, n_steps,
-                                        first_status[s], first_d[s], memory, memos, 0, out[r, s], no_log, s)
+                                        first_status[s], first_d[s], memory, memos, 0, out[r, s], no_log, s, env)
 
 
 CACHE_ROWS = 1 << 15
@@ -451,10 +495,22 @@ def deal(n_starts: int, n_tasks: int | None = None) -> tuple[np.ndarray, np.ndar
     return tasks, n_task_starts
 
 
-def memo_rows(cache_rows: int, n_pairs: int, interp: np.ndarray) -> int:
-    """Rows of a start's memo: ``cache_rows``, but no more than its lifetimes can simulate (at least 1)."""
+def memo_rows(cache_rows: int, n_pairs: int, interp: np.ndarray, episodes: int | None = None) -> int:
+    """Rows of a start's memo: ``cache_rows``, but no more than its lifetimes can simulate (at least 1).
+
+    ``episodes`` is the most episodes of a lifetime that use one memo (all
+    but the first, by default; fewer where each ground has its own memo).
+    """
     # a start's lifetimes in a batch simulate at most max_episodes - 1 episodes each
-    return max(min(int(cache_rows), n_pairs * max(int(interp[I_MAX_EPISODES]) - 1, 1)), 1)
+    if episodes is None:
+        episodes = int(interp[I_MAX_EPISODES]) - 1
+    return max(min(int(cache_rows), n_pairs * max(int(episodes), 1)), 1)
+
+
+def env_memo_episodes(env) -> int:
+    """The most episodes of one lifetime (after the first) that share one memo under ``env``."""
+    counts = np.bincount(env[3][1:]) if env[3].size > 1 else np.zeros(1, np.int64)
+    return int(counts.max()) if counts.size else 1
 
 
 def compiled_for(pyfunc, args, **options):
@@ -488,7 +544,7 @@ def is_user_rule(learner) -> bool:
 
 
 def lifetime_batch(learner, integrator, alpha0, k0, first_status, first_d, interp, p, n_steps, status, out,
-                   cache_rows=CACHE_ROWS, prow=None):
+                   cache_rows=CACHE_ROWS, prow=None, env=None):
     """Run every (rule pair r, start s) lifetime of ``learner`` in parallel: the scalar reference engine.
 
     The starts are ``alpha0[s], k0[s]`` with their stored first episodes
@@ -496,31 +552,36 @@ def lifetime_batch(learner, integrator, alpha0, k0, first_status, first_d, inter
     integrator code. ``status`` (int64, (n_pairs, n_starts)) and ``out``
     (float64, (n_pairs, n_starts, N_LIFE)) receive the results. ``p`` is one
     parameter array, or rows of them with ``prow`` giving each start's
-    (:func:`~slipadapt.kernels.starts.per_start`). Each task
+    (:func:`~slipadapt.kernels.starts.per_start`). ``env`` is the
+    environment form of :func:`lifetime` (default :func:`fixed_world`). Each task
     writes only its own cells and the memo cannot change a result, so results
     do not depend on the number of threads, the tasks or ``cache_rows``.
     """
     n_pairs = 1 if is_user_rule(learner) else learner[0].shape[0]
     tasks, n_task_starts = deal(alpha0.shape[0])
-    rows = memo_rows(cache_rows, n_pairs, interp)
+    env = fixed_world(int(interp[I_MAX_EPISODES])) if env is None else env
+    n_memos = env_memos(env)
+    rows = memo_rows(cache_rows, n_pairs, interp, None if n_memos == 1 else env_memo_episodes(env))
     ps, prow = per_start(p, alpha0.shape[0], prow)
     args = (tasks, n_task_starts, learner, int(integrator), alpha0, k0, first_status, first_d, interp, ps, prow,
-            int(n_steps), rows, capacity(rows), status, out)
+            int(n_steps), rows, capacity(rows), status, out, env, n_memos)
     kernel = (compiled_for(_lifetime_batch, args, parallel=True) if is_user_rule(learner)
               else _lifetime_batch_paper)
     with nb.parallel_chunksize(1):
         kernel(*args)
 
 
-def run_lifetime_kernel(learner, integrator, alpha0, k0, interp, p, n_steps, out, log, start=0):
+def run_lifetime_kernel(learner, integrator, alpha0, k0, interp, p, n_steps, out, log, start=0, env=None):
     """One lifetime of ``learner`` (its first rule pair) from (α0, k0), first episode included, with no memo.
 
-    ``start`` is the index of the start the sensing noise of ``interp`` is keyed on.
+    ``start`` is the index of the start the sensing noise of ``interp`` is keyed on; ``env`` the
+    environment form of :func:`lifetime` (default :func:`fixed_world`).
 
     Writes the record ``out`` and the per-episode ``log``; returns the :class:`LifetimeEnd` code.
     """
-    memos = new_memos(1, 0, N_MEMO_VALUES, capacity(0))
+    env = fixed_world(int(interp[I_MAX_EPISODES])) if env is None else env
+    memos = new_memos(env_memos(env), 0, N_MEMO_VALUES, capacity(0))
     args = (learner, 0, int(integrator), float(alpha0), float(k0), interp, p, int(n_steps), -1, 0.0,
-            np.zeros((1, MEMORY_SLOTS)), memos, 0, out, log, int(start))
+            np.zeros((1, MEMORY_SLOTS)), memos, 0, out, log, int(start), env)
     kernel = compiled_for(lifetime.py_func, args) if is_user_rule(learner) else lifetime
     return kernel(*args)

@@ -184,6 +184,23 @@ SPEED_SIGMA = Range("speed sigma", 0.0, 2.5, "m/s", "start forward speed noise; 
 SENSE_SIGMA = Range("sensing sigma", 0.0, 1000.0, "m", "noise on the D the learner sees; the issue's 0.1 and 1 m")
 SEEDS = Range("--seeds", 1, 1000, "", "seeds of each noisy condition; the issue asks for at least 10", integer=True)
 
+# ---------------------------------------------------------------- ground, wear and load (issue 13, §4)
+
+STEP_X = Range("step position X", -1e4, 1e4, "m", "where the step or the stairs begin; a magnitude cap")
+STEP_HEIGHT = Range("step height H", -100.0, 100.0, "m", "negative for a step down; |H| must also stay below the "
+                    "start height y0")
+STEP_LENGTH = Range("stair length L", 0.0, 1e4, "m", "one step every L metres", lo_open=True)
+ROUGHNESS = Range("roughness sigma", 0.0, 1.0, "m", "standard deviation of the segment heights; the issue's "
+                  "0 to 10 cm")
+SEGMENT = Range("segment length L", 0.0, 1e4, "m", "length of each rough segment; the issue's 0.5 m",
+                lo_open=True)
+GROUND_CELLS = 10**6
+"""Most rough segments one ground may hold (the episode's reach divided by the segment length)."""
+WEAR = Range("wear W", 0.0, 1.0, "", "share of the stiffness lost per episode; the issue's 0 to 3%", hi_open=True)
+LOAD = Range("load M", 0.0, 1e5, "kg", "mass added to the body; the issue's 20 kg")
+CHANGE_EPISODE = Range("change episode N", 1, 10_000, "", "episodes before the change; at most max_episodes",
+                       integer=True)
+
 # ---------------------------------------------------------------- work
 
 FIRST_EPISODE_STEPS = 1e10

@@ -8,12 +8,13 @@ are properties, never stored values.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
 from ..errors import InputError
 from . import limits
+from .environment import Environment
 
 
 def check_finite(name: str, value: float) -> float:
@@ -75,6 +76,9 @@ class SLIPParams:
         Start position of the body, m (apex).
     vx0, vy0 : float
         Start velocity of the body, m/s.
+    environment : Environment
+        Ground, leg wear and load (:mod:`slipadapt.model.environment`); the
+        default is the paper's flat ground with neither.
     """
 
     mass: float = 80.0
@@ -86,8 +90,13 @@ class SLIPParams:
     y0: float = 1.0
     vx0: float = 5.0
     vy0: float = 0.0
+    environment: Environment = field(default_factory=Environment)
 
     def __post_init__(self) -> None:
+        if isinstance(self.environment, dict):
+            object.__setattr__(self, "environment", Environment.from_dict(self.environment))
+        if not isinstance(self.environment, Environment):
+            raise InputError("environment must be an Environment")
         for name in ("mass", "rest_length", "dt", "duration"):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
         for name in ("gravity", "x0", "y0", "vx0", "vy0"):
@@ -97,6 +106,7 @@ class SLIPParams:
         if self.dt > self.duration:
             raise InputError(f"dt ({self.dt}) must not exceed duration ({self.duration})")
         limits.n_steps(self.duration, self.dt)
+        self.environment.check_height(self.y0)
 
     @property
     def n_steps(self) -> int:
@@ -112,8 +122,21 @@ class SLIPParams:
         return np.array([getattr(self, f) for f in PARAM_FIELDS], dtype=np.float64)
 
     def to_dict(self) -> dict:
-        """Plain-dict form, for metadata of stored results."""
-        return asdict(self)
+        """Plain-dict form, for metadata of stored results; the environment appears only when it is not
+        the paper's, so that results on flat ground keep the metadata they had."""
+        d = {f: getattr(self, f) for f in PARAM_FIELDS}
+        if not self.environment.is_default:
+            d["environment"] = self.environment.to_dict()
+        return d
+
+    def reach(self) -> float:
+        """How far an episode could carry the body or its foot, m (:func:`~slipadapt.model.environment.reach`)."""
+        from .environment import reach
+
+        g = self.environment.ground
+        depth = 10.0 * (g.roughness or 0.0) + abs(g.step_height or 0.0)
+        return reach(self.x0, self.y0, self.vx0, self.vy0, self.gravity, self.duration, self.rest_length, depth)
 
 
-PARAM_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(SLIPParams))
+PARAM_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(SLIPParams) if f.name != "environment")
+"""The numeric constants, in the order of :meth:`SLIPParams.as_array`."""

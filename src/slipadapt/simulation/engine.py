@@ -28,6 +28,7 @@ from ..errors import InputError
 from ..kernels.euler import euler_batch
 from ..kernels.exact import exact_batch
 from ..kernels.exact_lanes import exact_lanes_batch
+from ..kernels.ground import ground_batch
 from ..kernels.lanes import lanes_batch
 from ..kernels.layout import (
     L_ALPHA,
@@ -52,6 +53,7 @@ from ..model.rules import RuleSet
 from ..model.status import EpisodeEnd, LifetimeEnd
 from ..results.baseline import BaselineMap
 from ..results.provenance import provenance
+from .world import check_integrator_ground, first_ground, kernel_env
 
 ENGINES = ("lanes", "scalar")
 """Lifetime engines of :func:`run_lifetimes`."""
@@ -100,11 +102,15 @@ class FirstEpisodes:
             if apex.shape != (alpha0.size, 2) or not np.isfinite(apex).all():
                 raise InputError(f"apex must hold a finite (y0, vx0) for each of the {alpha0.size} starts")
             apex.setflags(write=False)
+        check_integrator_ground(params, integrator)
         status = np.empty(alpha0.size, np.int64)
         record = np.empty((alpha0.size, N_OUT))
         first = cls(alpha0, stiffness0, status, record, params, integrator, grid, apex)
         ps, prow = first.start_params()
-        if integrator == EULER:
+        ground = first_ground(params)
+        if ground is not None:
+            ground_batch(alpha0, stiffness0, ps, ground[0], ground[1], params.n_steps, status, record, prow)
+        elif integrator == EULER:
             euler_batch(alpha0, stiffness0, ps, params.n_steps, status, record, prow)
         else:
             exact_batch(alpha0, stiffness0, ps, status, record, prow)
@@ -268,6 +274,11 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
     change a result. ``sensing`` puts noise on the D the learner sees
     (:mod:`slipadapt.kernels.sensing`); the episodes, and so the memo, are
     unchanged, and the lifetime's recorded D is the one it saw.
+
+    The environment of ``first.params`` (ground, wear, load:
+    :class:`~slipadapt.model.environment.Environment`) runs on the scalar
+    engine, whichever ``engine`` is asked for; the paper's flat world runs on
+    ``engine``.
     """
     from .userrule import UserRule, run_guarded
 
@@ -288,7 +299,10 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
               else interpretation.as_array(sensing.sigma, sensing.seed))
     p, prow = first.start_params()
     first_d = first_distances(first.status, first.record, interp, p, prow)
-    lanes = engine == "lanes" and interpretation.distance is not Distance.PATH_LENGTH
+    environment = first.params.environment
+    env = kernel_env(first.params, interpretation.max_episodes)
+    lanes = (engine == "lanes" and interpretation.distance is not Distance.PATH_LENGTH
+             and environment.is_default)
     stats = {}
 
     def run():
@@ -302,7 +316,7 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
         else:
             lifetime_batch(kernel_learner, INTEGRATORS[first.integrator].code, first.alpha0, first.stiffness0,
                            first.status, first_d, interp, p, first.params.n_steps, status, out,
-                           cache_rows=cache_rows, prow=prow)
+                           cache_rows=cache_rows, prow=prow, env=env)
 
     if isinstance(learner, UserRule):
         run_guarded(learner, run)

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..kernels.euler import euler_episode, euler_trajectory
 from ..kernels.exact import exact_episode
+from ..kernels.ground import ground_episode, ground_trajectory
 from ..kernels.layout import (
     N_OUT,
     N_TRAJ,
@@ -29,6 +30,7 @@ from ..model.integrators import DEFAULT_INTEGRATOR, EULER, check_integrator
 from ..model.params import SLIPParams, check_alpha, check_stiffness
 from ..model.status import EpisodeEnd
 from ..results.episode import EpisodeResult
+from .world import check_integrator_ground, first_ground
 
 
 def mechanical_energy(params: SLIPParams, stiffness: float, x: float, y: float,
@@ -45,6 +47,10 @@ def run_episode(alpha_deg: float, stiffness: float, params: SLIPParams | None = 
                 integrator: str = DEFAULT_INTEGRATOR, trajectory: bool = False) -> EpisodeResult:
     """Simulate one episode at attack angle ``alpha_deg`` (°) and stiffness (N/m), §2.1.
 
+    Over the ground of ``params`` a lifetime's first episode meets
+    (:mod:`slipadapt.model.environment`); the energy change is then measured
+    from y = 0, not from the ground.
+
     Raises :class:`~slipadapt.errors.InputError` for α outside (0°, 180°),
     k outside (0, 10^7] N/m, non-finite numbers, an unknown integrator, or a
     ``trajectory`` too long to hold in memory (:func:`~slipadapt.model.limits.check_trajectory`).
@@ -55,10 +61,18 @@ def run_episode(alpha_deg: float, stiffness: float, params: SLIPParams | None = 
     params = SLIPParams() if params is None else params
     if trajectory:
         limits.check_trajectory(params.n_steps)
+    check_integrator_ground(params, integrator)
     p = params.as_array()
     out = np.full(N_OUT, np.nan)
     traj = None
-    if integrator == EULER:
+    ground = first_ground(params)
+    if ground is not None:
+        status = ground_episode(alpha_deg, stiffness, p, ground[0], ground[1], params.n_steps, out)
+        if trajectory:
+            buf = np.empty((params.n_steps + 1, N_TRAJ))
+            rows = ground_trajectory(alpha_deg, stiffness, p, ground[0], ground[1], params.n_steps, buf)
+            traj = buf[:rows]
+    elif integrator == EULER:
         status = euler_episode(alpha_deg, stiffness, p, params.n_steps, out)
         if trajectory:
             buf = np.empty((params.n_steps + 1, N_TRAJ))

@@ -32,6 +32,7 @@ from ..model.status import LifetimeEnd
 from ..results.lifetime import LifetimeResult
 from .engine import RulePairs, check_reading
 from .userrule import UserRule, run_guarded
+from .world import check_integrator_ground, kernel_env
 
 _LOG_SLOTS = (E_ALPHA, E_STIFFNESS, E_DISTANCE, E_DELTA, E_STABLE)
 """Kernel log slots in the order of :data:`slipadapt.results.lifetime.LOG_COLUMNS`."""
@@ -80,6 +81,8 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
                          f"[{interp.alpha_min}, {interp.alpha_max}]°")
     params = SLIPParams() if params is None else params
     check_reading(interp, integrator)
+    check_integrator_ground(params, integrator)
+    env = kernel_env(params, interp.max_episodes)
     learner = rule.dispatcher if rule is not None else RulePairs.of(angle_rule, stiffness_rule).kernel_form()
     out = np.full(N_LIFE, np.nan)
     log = np.full((interp.max_episodes, N_LOG), np.nan)
@@ -89,7 +92,7 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
         end.append(run_lifetime_kernel(learner, INTEGRATORS[integrator].code, alpha_deg, stiffness,
                                        interp.as_array() if sensing is None
                                        else interp.as_array(sensing.sigma, sensing.seed),
-                                       params.as_array(), params.n_steps, out, log, start))
+                                       params.as_array(), params.n_steps, out, log, start, env))
 
     if rule is not None:
         run_guarded(rule, run)

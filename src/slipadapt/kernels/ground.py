@@ -1,0 +1,197 @@
+"""Euler episodes over a ground profile h(x) (issue 13; the flat-ground rules of §2.1 with h put in).
+
+The step is :func:`~slipadapt.kernels.euler._step` with the ground height
+in each guard (``docs/conventions.md``):
+
+* touchdown: in flight the leg's tip is at (x + l0·cos α, y − l0·sin α); it
+  touches down on the step where the tip's height goes from strictly above
+  the ground under it, h(x + l0·cos α), before the step to at or below it
+  after the step; the foot is then fixed at (x + l0·cos α, h(x + l0·cos α))
+  of the new state;
+* stance: the leg runs from the foot to the body, the spring pushes along it
+  with k·(l0 − l), and lift-off is l ≥ l0;
+* a fall is y < h(x), checked first.
+
+On flat ground (h ≡ 0) each guard is the flat one: for finite floats
+y − c > 0 exactly when y > c, and y − 0 = y. So this kernel computes the
+same bits as :func:`~slipadapt.kernels.euler.euler_episode` there
+(``tests/test_ground.py``), but the engines keep the flat kernel for flat
+ground, which needs no height lookups.
+
+A ground is a row of ``grounds`` (:meth:`slipadapt.model.environment.Ground.row`,
+slots ``G_*`` of :mod:`~slipadapt.kernels.layout`) and its index ``q``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..model.environment import GroundKind
+from ..model.status import EpisodeEnd
+from .euler import BATCH_CHUNK, _record, _setup
+from .layout import (
+    G_CELL0,
+    G_CELLS,
+    G_HEIGHT,
+    G_KIND,
+    G_LENGTH,
+    G_X,
+    O_DISTANCE,
+    O_DURATION,
+    O_FOOT_X,
+    O_PATH,
+    O_STANCE,
+    O_STANCE_PHASES,
+    O_STEPS,
+    O_VX,
+    O_VY,
+    O_X,
+    O_Y,
+    P_VX0,
+    P_VY0,
+    P_X0,
+    P_Y0,
+)
+from .starts import per_start
+
+_TIME = int(EpisodeEnd.TIME)
+_FALL = int(EpisodeEnd.FALL)
+_STEP = float(GroundKind.STEP)
+_STAIRS = float(GroundKind.STAIRS)
+_ROUGH = float(GroundKind.ROUGH)
+
+
+@nb.njit(cache=True, inline="always")
+def ground_height(grounds, q, x):
+    """h(x) of ground row ``q``, m. Left of X (and at a NaN x) every profile is at 0."""
+    kind = grounds[q, G_KIND]
+    x0 = grounds[q, G_X]
+    if kind == 0.0 or not x >= x0:
+        return 0.0
+    if kind == _STEP:
+        return grounds[q, G_HEIGHT]
+    if kind == _STAIRS:
+        return grounds[q, G_HEIGHT] * (math.floor((x - x0) / grounds[q, G_LENGTH]) + 1.0)
+    last = grounds[q, G_CELLS] - 1.0
+    i = (x - x0) / grounds[q, G_LENGTH]
+    if not i < last:
+        i = last
+    return grounds[q, G_CELL0 + int(i)]
+
+
+@nb.njit(cache=True, inline="always")
+def _step_on(x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot_dx, grounds, q):
+    """One Euler step over ground ``q`` and its phase guards.
+
+    Returns the new (x, y, vx, vy, stance, foot_x, foot_y, leg) and two
+    flags: fell (y < h(x)) and touched (a touchdown happened in this step).
+    """
+    if stance:
+        s = w * (l0 - leg) / leg
+        ax = s * (x - foot_x)
+        ay = s * (y - foot_y) - g
+    else:
+        ax = 0.0
+        ay = -g
+    x_old = x
+    y_old = y
+    x = x + dt * vx
+    y = y + dt * vy
+    vx = vx + dt * ax
+    vy = vy + dt * ay
+    if y < ground_height(grounds, q, x):
+        return x, y, vx, vy, stance, foot_x, foot_y, leg, True, False
+    touched = False
+    if stance:
+        dx = x - foot_x
+        dy = y - foot_y
+        leg = math.sqrt(dx * dx + dy * dy)
+        if leg >= l0:
+            stance = False
+    elif (y_old - y_td > ground_height(grounds, q, x_old + foot_dx)
+          and y - y_td <= ground_height(grounds, q, x + foot_dx)):
+        stance = True
+        touched = True
+        foot_x = x + foot_dx
+        foot_y = ground_height(grounds, q, foot_x)
+        dx = x - foot_x
+        dy = y - foot_y
+        leg = math.sqrt(dx * dx + dy * dy)
+    return x, y, vx, vy, stance, foot_x, foot_y, leg, False, touched
+
+
+@nb.njit(cache=True)
+def ground_episode(alpha_deg, stiffness, p, grounds, q, n_steps, out):
+    """:func:`~slipadapt.kernels.euler.euler_episode` over ground row ``q`` of ``grounds``.
+
+    The record is the flat kernel's (``O_FOOT_X`` is the last foot's x; its
+    height is h there). Returns an :class:`EpisodeEnd` code.
+    """
+    l0, g, dt, w, y_td, foot_dx = _setup(alpha_deg, stiffness, p)
+    x, y, vx, vy = p[P_X0], p[P_Y0], p[P_VX0], p[P_VY0]
+    stance = False
+    foot_x = np.nan
+    foot_y = np.nan
+    leg = l0
+    touchdowns = 0
+    path = 0.0
+    status = _TIME
+    steps = n_steps
+    for i in range(n_steps):
+        path += abs(dt * vx)
+        x, y, vx, vy, stance, foot_x, foot_y, leg, fell, touched = _step_on(
+            x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot_dx, grounds, q)
+        if fell:
+            status = _FALL
+            steps = i + 1
+            break
+        if touched:
+            touchdowns += 1
+    out[O_DISTANCE] = x
+    out[O_DURATION] = steps * dt
+    out[O_STEPS] = steps
+    out[O_STANCE_PHASES] = touchdowns
+    out[O_X] = x
+    out[O_Y] = y
+    out[O_VX] = vx
+    out[O_VY] = vy
+    out[O_STANCE] = 1.0 if stance else 0.0
+    out[O_FOOT_X] = foot_x
+    out[O_PATH] = path
+    return status
+
+
+@nb.njit(cache=True)
+def ground_trajectory(alpha_deg, stiffness, p, grounds, q, n_steps, traj):
+    """The episode of :func:`ground_episode`, recording every state as
+    :func:`~slipadapt.kernels.euler.euler_trajectory` does; returns the rows written."""
+    l0, g, dt, w, y_td, foot_dx = _setup(alpha_deg, stiffness, p)
+    x, y, vx, vy = p[P_X0], p[P_Y0], p[P_VX0], p[P_VY0]
+    stance = False
+    foot_x = np.nan
+    foot_y = np.nan
+    leg = l0
+    _record(traj, 0, 0.0, x, y, vx, vy, stance)
+    for i in range(n_steps):
+        x, y, vx, vy, stance, foot_x, foot_y, leg, fell, touched = _step_on(
+            x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot_dx, grounds, q)
+        _record(traj, i + 1, (i + 1) * dt, x, y, vx, vy, stance)
+        if fell:
+            return i + 2
+    return n_steps + 1
+
+
+@nb.njit(cache=True, parallel=True)
+def _ground_batch(alpha_deg, stiffness, ps, prow, grounds, q, n_steps, status, out):
+    for i in nb.prange(alpha_deg.shape[0]):
+        status[i] = ground_episode(alpha_deg[i], stiffness[i], ps[prow[i]], grounds, q, n_steps, out[i])
+
+
+def ground_batch(alpha_deg, stiffness, p, grounds, q, n_steps, status, out, prow=None):
+    """:func:`~slipadapt.kernels.euler.euler_batch` over ground row ``q`` of ``grounds``."""
+    ps, prow = per_start(p, alpha_deg.shape[0], prow)
+    with nb.parallel_chunksize(BATCH_CHUNK):
+        _ground_batch(alpha_deg, stiffness, ps, prow, grounds, int(q), n_steps, status, out)
