@@ -121,10 +121,11 @@ environment_options = [
     click.option("--ground", type=Choice(["flat", "step", "stairs", "rough"]), default="flat", show_default=True,
                  help="Ground profile h(x) (docs/conventions.md): flat; step (--step-x, --step-height); stairs "
                       "(--step-x, --step-length, --step-height); rough (--roughness, --segment, --ground-seed)."),
-    click.option("--step-x", type=Number(limits.STEP_X), help=f"Where the step or the stairs begin, m, {limits.STEP_X}."),
+    click.option("--step-x", type=Number(limits.STEP_X),
+                 help=f"Where the step or the stairs begin, m, {limits.STEP_X}."),
     click.option("--step-height", type=Number(limits.STEP_HEIGHT),
-                 help=f"Height H of the step or of each stair, m, {limits.STEP_HEIGHT}, negative for down; |H| below "
-                      "--height."),
+                 help=f"Height H of the step or of each stair, m, {limits.STEP_HEIGHT}, negative for down; "
+                      "|H| below --height."),
     click.option("--step-length", type=Number(limits.STEP_LENGTH),
                  help=f"One stair every L metres, {limits.STEP_LENGTH}."),
     click.option("--roughness", type=Number(limits.ROUGHNESS),
