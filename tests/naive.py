@@ -153,13 +153,14 @@ def naive_change(rule, better, delta, opt, fixed_scale, unfixed_scale):
 
 
 def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params, exact=False, noise=None,
-                   world=None):
+                   world=None, hold_stable=False):
     """A lifetime written straight from §2.2 and the interpretation; returns (end, log rows).
 
     Episodes are :func:`naive_euler_episode`, or with ``exact`` :func:`naive_exact_episode`.
     ``noise(i)``, if given, is added to episode i's D before the learner sees it (sensing noise).
     ``world(i)``, if given, is episode i's (height function, leg stiffness factor, added mass in kg):
     the episode is :func:`naive_ground_episode` with stiffness k·factor and mass m + added mass.
+    With ``hold_stable`` a stable episode that does not end the lifetime changes neither α nor k.
     """
     opt = interp.to_dict()
     angle_scale = 180.0 / math.pi if opt["angle_unit"] == "radians" else 1.0
@@ -190,7 +191,7 @@ def naive_lifetime(alpha0, k0, angle_rule, stiffness_rule, interp, params, exact
         if i == interp.max_episodes - 1:
             break
         previous = distance
-        if not has_delta:
+        if not has_delta or (hold_stable and stable):
             continue
         if delta > 0:
             better = True

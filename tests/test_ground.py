@@ -16,7 +16,7 @@ from slipadapt.kernels.ground import ground_episode, ground_height, ground_traje
 from slipadapt.kernels.layout import G_CELL0, G_CELLS, N_OUT, N_TRAJ, O_DISTANCE, O_FOOT_X, O_STEPS, T_X
 from slipadapt.model.environment import FLAT, Environment, Ground
 from slipadapt.model.grid import Grid
-from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL
+from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL, SuccessCriterion
 from slipadapt.model.params import SLIPParams
 from slipadapt.model.rules import RuleSet, all_rule_sets, rules_array
 from slipadapt.simulation.engine import FirstEpisodes, RulePairs, run_lifetimes
@@ -169,37 +169,45 @@ environments = st.one_of(
 )
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(env=environments, alpha=st.floats(40.0, 85.0), k=st.floats(5000.0, 50000.0),
-       literal=st.booleans(), which=st.sampled_from(["angle", "stiffness", "both"]))
-def test_lifetime_matches_reference(env, alpha, k, literal, which):
+       literal=st.booleans(), which=st.sampled_from(["angle", "stiffness", "both"]), hold=st.booleans())
+def test_lifetime_matches_reference(env, alpha, k, literal, which, hold):
     interp = (PAPER_LITERAL if literal else DEFAULT).replace(max_episodes=12)
+    if hold:
+        interp = interp.replace(success=SuccessCriterion.FINAL_STABLE)
     params = SLIPParams(duration=1.5, environment=env)
     a = ANGLE if which in ("angle", "both") else None
     s = STIFFNESS if which in ("stiffness", "both") else None
-    res = run_lifetime(alpha, k, a, s, interp, params)
-    end, log = naive_lifetime(alpha, k, a, s, interp, params, world=_world(params, interp.max_episodes))
+    res = run_lifetime(alpha, k, a, s, interp, params, hold_stable=hold)
+    end, log = naive_lifetime(alpha, k, a, s, interp, params, world=_world(params, interp.max_episodes),
+                              hold_stable=hold)
     assert res.end.label.lower() == end
     np.testing.assert_array_equal(res.log, np.array(log))
 
 
-def test_batch_engine_matches_single_lifetimes():
+@pytest.mark.parametrize("hold", [False, True])
+def test_batch_engine_matches_single_lifetimes(hold):
     # the memo per (ground, mass) must give what a lifetime without a memo gives, start by start
     grid = Grid(n_alpha=6, n_stiffness=5)
     interp = DEFAULT.replace(max_episodes=15)
+    if hold:
+        interp = interp.replace(success=SuccessCriterion.FINAL_STABLE)
     env = Environment(Ground("rough", roughness=0.02, segment=0.5, seed=7), per_episode=True, wear=0.01,
                       load_after=5, load=20.0)
     params = SLIPParams(duration=2.0, environment=env)
     rules = rules_array([all_rule_sets()[i] for i in (0, 77, 301, 555)])
     learner = RulePairs.one_parameter("angle", rules)
     first = FirstEpisodes.run(grid, params)
-    got = run_lifetimes(learner, first, interp)
+    got = run_lifetimes(learner, first, interp, logs=True, hold_stable=hold)
     for r, rule in enumerate([all_rule_sets()[i] for i in (0, 77, 301, 555)]):
         for s, (a0, k0) in enumerate(zip(*grid.pairs())):
-            one = run_lifetime(a0, k0, rule, None, interp, params)
+            one = run_lifetime(a0, k0, rule, None, interp, params, hold_stable=hold)
             assert got.end[r, s] == int(one.end)
             assert got.episodes[r, s] == one.episodes
             assert got.distance[r, s] == one.distance
+            np.testing.assert_array_equal(got.log[r, s, :one.episodes], one.log)
+            assert np.isnan(got.log[r, s, one.episodes:]).all()
 
 
 def test_an_environment_that_changes_nothing_gives_todays_results():

@@ -262,6 +262,51 @@ def _readings(ctx, param, value):
         raise click.BadParameter(str(e)) from None
 
 
+def _example_rule() -> Path | None:
+    """``examples/direction_rule.py`` of a source checkout, or of the working directory (None if neither)."""
+    for root in (Path(__file__).resolve().parents[3], Path.cwd()):
+        path = root / "examples" / "direction_rule.py"
+        if path.is_file():
+            return path
+    return None
+
+
+@cli.command()
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
+              help="Result directory (runs/ per condition and seed; resumed if it holds an unfinished study).")
+@click.option("--seeds", type=Number(limits.SEEDS), default=10, show_default=True,
+              help=f"Ground seeds of each rough condition (0 … N−1), {limits.SEEDS}.")
+@click.option("--rule-file", metavar="FILE.py[:FUNCTION]",
+              help="The rule users write that the study runs beside the paper's (default: "
+                   "examples/direction_rule.py, issue 5's direction-memory rule, where it is found).")
+@study_options
+@json_option
+def environment(out, seeds, rule_file, as_json, **kw):
+    """Run the learners on rough ground, steps, ageing legs and mid-life changes (§4; docs/environment.md)."""
+    from ..simulation.userrule import load_rule_file
+    from ..study import jobs
+
+    grid, interp, params = study_from(kw)
+    _plan_lifetimes(grid, params, interp, 12, 1, 12)
+    if rule_file is None:
+        example = _example_rule()
+        rule_file = None if example is None else f"{example}:update"
+    rule = None if rule_file is None else load_rule_file(rule_file)
+    result = jobs.environment(out, grid, interp, params, seeds=seeds, rule=rule, progress=True)
+    payload = {"conditions": result["conditions"], "recovery": result["recovery"]}
+    names = [r["learner"] for r in result["conditions"][0]["results"]]
+    lines = [f"{'condition':<22} {'seeds':>5} " + " ".join(f"{n[:14]:>14}" for n in names)]
+    for c in result["conditions"]:
+        lines.append(f"{c['name']:<22} {c['seeds']:>5} "
+                     + " ".join(f"{r['success_rate']:>13.2f}%" for r in c["results"]))
+    for r in result["recovery"]:
+        share = "—" if r["recovered_share"] is None else f"{100 * r['recovered_share']:.1f}%"
+        lines.append(f"recovery {r['change']}: {r['learner']}: {share} of {r['stable_before']} stable before, "
+                     f"median {r['median_episodes']} episodes")
+    lines.append(f"wrote {out / 'environment.json'}, {out / 'environment.md'} and its figures")
+    emit(as_json, payload, "\n".join(lines))
+
+
 @cli.command()
 @click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
               help="Result directory (READING/CONDITION/ per run; resumed if it holds an unfinished study).")

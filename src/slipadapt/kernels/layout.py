@@ -63,7 +63,8 @@ I_ALPHA_MAX = INTERPRETATION_FIELDS.index("alpha_max")
 # After the interpretation's own slots: the learner's sensing noise (kernels/sensing.py).
 I_SENSE_SIGMA = len(INTERPRETATION_FIELDS)  # σ of the noise on the D the learner sees, m (0: none)
 I_SENSE_SEED = I_SENSE_SIGMA + 1  # seed of its draws, a whole number below 2**53
-N_INTERP = I_SENSE_SEED + 1
+I_HOLD_STABLE = I_SENSE_SEED + 1  # 1.0: no learning step after a stable episode (the parameters are kept)
+N_INTERP = I_HOLD_STABLE + 1
 
 # Slots of a lifetime's output record.
 L_EPISODES = 0  # episodes run

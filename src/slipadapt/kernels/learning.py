@@ -67,6 +67,7 @@ from .layout import (
     I_DISTANCE,
     I_EQ1_DENOMINATOR,
     I_FIRST_DELTA,
+    I_HOLD_STABLE,
     I_JOINT_UPDATE,
     I_MAX_EPISODES,
     I_STIFFNESS_FACTOR,
@@ -427,6 +428,10 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
     learner sees and adapts the stiffness it commands, k; the log holds k.
     :func:`fixed_world` is the paper's world, in which this is the lifetime
     without an environment, operation for operation (k·1.0 = k).
+
+    With the interpretation's hold slot set (``I_HOLD_STABLE``), a stable
+    episode that does not end the lifetime is followed by no learning step:
+    the learner keeps α and k and resumes learning after the next fall.
     """
     grounds, ground_of, decay, memo_of, load_from, load = env
     rec = np.empty(N_OUT)
@@ -446,8 +451,15 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
             pe = loaded if e >= load_from else p
             status, distance = memo_episode(integrator, alpha, k * decay[e], interp, pe, grounds, ground_of[e],
                                             n_steps, rec, memos, j + memo_of[e])
-        code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, status,
-                                               sensed(distance, interp, s, e), interp, memory, j, log)
+        seen = sensed(distance, interp, s, e)
+        if status == _TIME and interp[I_HOLD_STABLE] != 0.0:
+            # a stable episode with hold_stable: logged and seen, but no learning step; α and k stay
+            delta = seen - d_prev if has_delta(e, interp) else np.nan
+            code = close_episode(e, alpha, k, status, seen, delta, interp, log)
+            d_prev = seen
+        else:
+            code, alpha, k, d_prev = learning_step(learner, r, e, alpha, k, d_prev, status, seen, interp, memory,
+                                                   j, log)
         if code != CONTINUE:
             record_lifetime(out, e, alpha, k, d_prev)
             return code
@@ -455,8 +467,9 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
 
 
 def _lifetime_batch(tasks, n_task_starts, learner, integrator, alpha0, k0, first_status, first_d, interp, ps,
-                    prow, n_steps, rows, table_size, status, out, env, n_memos):
+                    prow, n_steps, rows, table_size, status, out, env, n_memos, logs):
     no_log = np.empty((0, N_LOG))
+    keep = logs.shape[0] > 0
     n_pairs = rule_pairs(learner)
     for t in nb.prange(tasks.shape[0]):
         # one memo per task (and per ground and mass of the environment), cleared for each start: all the
@@ -469,8 +482,9 @@ def _lifetime_batch(tasks, n_task_starts, learner, integrator, alpha0, k0, first
             for m in range(n_memos):
                 clear(memos, m)
             for r in range(n_pairs):
+                log = logs[r, s] if keep else no_log
                 status[r, s] = lifetime(learner, r, integrator, alpha0[s], k0[s], interp, p, n_steps,
-                                        first_status[s], first_d[s], memory, memos, 0, out[r, s], no_log, s, env)
+                                        first_status[s], first_d[s], memory, memos, 0, out[r, s], log, s, env)
 
 
 CACHE_ROWS = 1 << 15
@@ -544,7 +558,7 @@ def is_user_rule(learner) -> bool:
 
 
 def lifetime_batch(learner, integrator, alpha0, k0, first_status, first_d, interp, p, n_steps, status, out,
-                   cache_rows=CACHE_ROWS, prow=None, env=None):
+                   cache_rows=CACHE_ROWS, prow=None, env=None, logs=None):
     """Run every (rule pair r, start s) lifetime of ``learner`` in parallel: the scalar reference engine.
 
     The starts are ``alpha0[s], k0[s]`` with their stored first episodes
@@ -553,7 +567,8 @@ def lifetime_batch(learner, integrator, alpha0, k0, first_status, first_d, inter
     (float64, (n_pairs, n_starts, N_LIFE)) receive the results. ``p`` is one
     parameter array, or rows of them with ``prow`` giving each start's
     (:func:`~slipadapt.kernels.starts.per_start`). ``env`` is the
-    environment form of :func:`lifetime` (default :func:`fixed_world`). Each task
+    environment form of :func:`lifetime` (default :func:`fixed_world`); ``logs``, if given, a
+    (n_pairs, n_starts, max_episodes, N_LOG) float64 array that receives every lifetime's log. Each task
     writes only its own cells and the memo cannot change a result, so results
     do not depend on the number of threads, the tasks or ``cache_rows``.
     """
@@ -564,7 +579,8 @@ def lifetime_batch(learner, integrator, alpha0, k0, first_status, first_d, inter
     rows = memo_rows(cache_rows, n_pairs, interp, None if n_memos == 1 else env_memo_episodes(env))
     ps, prow = per_start(p, alpha0.shape[0], prow)
     args = (tasks, n_task_starts, learner, int(integrator), alpha0, k0, first_status, first_d, interp, ps, prow,
-            int(n_steps), rows, capacity(rows), status, out, env, n_memos)
+            int(n_steps), rows, capacity(rows), status, out, env, n_memos,
+            np.empty((0, 0, 0, N_LOG)) if logs is None else logs)
     kernel = (compiled_for(_lifetime_batch, args, parallel=True) if is_user_rule(learner)
               else _lifetime_batch_paper)
     with nb.parallel_chunksize(1):

@@ -176,15 +176,18 @@ class Interpretation:
         diff = [f"{k}={v}" for k, v in mine.items() if base[k] != v]
         return ", ".join(diff) if diff else "literal reading"
 
-    def as_array(self, sense_sigma: float = 0.0, sense_seed: int = 0) -> np.ndarray:
+    def as_array(self, sense_sigma: float = 0.0, sense_seed: int = 0, hold_stable: bool = False) -> np.ndarray:
         """Flat float64 form for the kernels (slots I_* of :mod:`slipadapt.kernels.layout`).
 
-        The fields are followed by two slots the kernels read next to them: the
-        σ (m) and seed of noise on the D the learner sees
-        (:class:`slipadapt.model.noise.Sensing`), none by default.
+        The fields are followed by three slots the kernels read next to them:
+        the σ (m) and seed of noise on the D the learner sees
+        (:class:`slipadapt.model.noise.Sensing`), none by default; and whether
+        the learner holds its parameters after a stable episode instead of
+        applying its rule (a lifetime that goes on after success, ``success =
+        final_stable``, in a world that changes: issue 13), no by default.
         """
         return np.array([float(getattr(self, name)) for name in INTERPRETATION_FIELDS]
-                        + [float(sense_sigma), float(sense_seed)])
+                        + [float(sense_sigma), float(sense_seed), 1.0 if hold_stable else 0.0])
 
 
 _ENUMS = {e.__name__: e for e in (FirstDelta, ZeroDelta, Eq1Denominator, AmountPairing, AngleUnit,

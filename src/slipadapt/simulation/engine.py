@@ -31,11 +31,17 @@ from ..kernels.exact_lanes import exact_lanes_batch
 from ..kernels.ground import ground_batch
 from ..kernels.lanes import lanes_batch
 from ..kernels.layout import (
+    E_ALPHA,
+    E_DELTA,
+    E_DISTANCE,
+    E_STABLE,
+    E_STIFFNESS,
     L_ALPHA,
     L_DISTANCE,
     L_EPISODES,
     L_STIFFNESS,
     N_LIFE,
+    N_LOG,
     N_OUT,
     N_RULE,
     O_DISTANCE,
@@ -54,6 +60,9 @@ from ..model.status import EpisodeEnd, LifetimeEnd
 from ..results.baseline import BaselineMap
 from ..results.provenance import provenance
 from .world import check_integrator_ground, first_ground, kernel_env
+
+LOG_ORDER = (E_ALPHA, E_STIFFNESS, E_DISTANCE, E_DELTA, E_STABLE)
+"""Kernel log slots in the order of :data:`slipadapt.results.lifetime.LOG_COLUMNS`."""
 
 ENGINES = ("lanes", "scalar")
 """Lifetime engines of :func:`run_lifetimes`."""
@@ -248,6 +257,9 @@ class LifetimeOutcomes:
     ``alpha`` (°) and ``stiffness`` (N/m) the parameters at the end (the
     out-of-range values if unsuitable), ``distance`` the last D (m).
     ``stats`` is the work the lane engine counted (empty for the scalar one).
+    ``log``, where asked for, is every lifetime's per-episode log, shaped
+    (n_pairs, n_starts, max_episodes, 5) in the columns of
+    :data:`slipadapt.results.lifetime.LOG_COLUMNS` (NaN after its last episode).
     """
 
     end: np.ndarray
@@ -256,6 +268,7 @@ class LifetimeOutcomes:
     stiffness: np.ndarray
     distance: np.ndarray
     stats: dict = field(default_factory=dict)
+    log: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def successes(self) -> np.ndarray:
@@ -264,7 +277,8 @@ class LifetimeOutcomes:
 
 
 def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation, engine: str = "lanes",
-                  cache_rows: int = CACHE_ROWS, sensing: Sensing | None = None) -> LifetimeOutcomes:
+                  cache_rows: int = CACHE_ROWS, sensing: Sensing | None = None,
+                  logs: bool = False, hold_stable: bool = False) -> LifetimeOutcomes:
     """Run the lifetimes of every rule pair of ``learner`` from every start of ``first`` (§2.2).
 
     ``learner`` is a :class:`RulePairs` or a :class:`~slipadapt.simulation.userrule.UserRule`.
@@ -278,7 +292,11 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
     The environment of ``first.params`` (ground, wear, load:
     :class:`~slipadapt.model.environment.Environment`) runs on the scalar
     engine, whichever ``engine`` is asked for; the paper's flat world runs on
-    ``engine``.
+    ``engine``. ``logs`` keeps every lifetime's per-episode log (the scalar
+    engine, whichever is asked for). ``hold_stable``: after a stable episode
+    that does not end the lifetime, the learner keeps its parameters instead
+    of applying its rule (:meth:`~slipadapt.model.interpretation.Interpretation.as_array`;
+    the scalar engine).
     """
     from .userrule import UserRule, run_guarded
 
@@ -295,14 +313,15 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
     n_starts = first.alpha0.size
     status = np.empty((n_pairs, n_starts), np.int64)
     out = np.empty((n_pairs, n_starts, N_LIFE))
-    interp = (interpretation.as_array() if sensing is None
-              else interpretation.as_array(sensing.sigma, sensing.seed))
+    interp = interpretation.as_array(0.0 if sensing is None else sensing.sigma,
+                                     0 if sensing is None else sensing.seed, hold_stable)
     p, prow = first.start_params()
     first_d = first_distances(first.status, first.record, interp, p, prow)
     environment = first.params.environment
     env = kernel_env(first.params, interpretation.max_episodes)
     lanes = (engine == "lanes" and interpretation.distance is not Distance.PATH_LENGTH
-             and environment.is_default)
+             and environment.is_default and not logs and not hold_stable)
+    log = np.full((n_pairs, n_starts, interpretation.max_episodes, N_LOG), np.nan) if logs else None
     stats = {}
 
     def run():
@@ -316,7 +335,7 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
         else:
             lifetime_batch(kernel_learner, INTEGRATORS[first.integrator].code, first.alpha0, first.stiffness0,
                            first.status, first_d, interp, p, first.params.n_steps, status, out,
-                           cache_rows=cache_rows, prow=prow, env=env)
+                           cache_rows=cache_rows, prow=prow, env=env, logs=log)
 
     if isinstance(learner, UserRule):
         run_guarded(learner, run)
@@ -324,4 +343,5 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
         run()
     return LifetimeOutcomes(end=status, episodes=out[:, :, L_EPISODES].astype(np.int64),
                             alpha=out[:, :, L_ALPHA], stiffness=out[:, :, L_STIFFNESS],
-                            distance=out[:, :, L_DISTANCE], stats=stats)
+                            distance=out[:, :, L_DISTANCE], stats=stats,
+                            log=None if log is None else log[..., list(LOG_ORDER)])

@@ -10,11 +10,6 @@ import numpy as np
 
 from ..errors import InputError
 from ..kernels.layout import (
-    E_ALPHA,
-    E_DELTA,
-    E_DISTANCE,
-    E_STABLE,
-    E_STIFFNESS,
     L_ALPHA,
     L_DISTANCE,
     L_EPISODES,
@@ -30,12 +25,9 @@ from ..model.params import SLIPParams, check_alpha, check_stiffness
 from ..model.rules import RuleSet
 from ..model.status import LifetimeEnd
 from ..results.lifetime import LifetimeResult
-from .engine import RulePairs, check_reading
+from .engine import LOG_ORDER, RulePairs, check_reading
 from .userrule import UserRule, run_guarded
 from .world import check_integrator_ground, kernel_env
-
-_LOG_SLOTS = (E_ALPHA, E_STIFFNESS, E_DISTANCE, E_DELTA, E_STABLE)
-"""Kernel log slots in the order of :data:`slipadapt.results.lifetime.LOG_COLUMNS`."""
 
 
 def as_rule(rule: RuleSet | str | None) -> RuleSet | None:
@@ -59,7 +51,8 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
                  stiffness_rule: RuleSet | str | None = None,
                  interpretation: Interpretation | None = None,
                  params: SLIPParams | None = None, integrator: str = DEFAULT_INTEGRATOR,
-                 rule: UserRule | None = None, sensing: Sensing | None = None, start: int = 0) -> LifetimeResult:
+                 rule: UserRule | None = None, sensing: Sensing | None = None, start: int = 0,
+                 hold_stable: bool = False) -> LifetimeResult:
     """Run one lifetime from (α in degrees, k in N/m), adapting α and/or k (§2.2, §3.2–3.4).
 
     The learner is the paper's ``angle_rule`` and/or ``stiffness_rule``, or a
@@ -67,7 +60,9 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
     with none of them it is the non-learning SLIP of §3.1 repeated.
     ``sensing`` puts noise on the D the learner sees, drawn as for start
     number ``start`` of a batch (:mod:`slipadapt.kernels.sensing`); the log
-    then holds the D it saw.
+    then holds the D it saw. ``hold_stable``: after a stable episode that does
+    not end the lifetime (``success = final_stable``), the learner keeps α and
+    k instead of applying its rule, until the next fall.
     """
     alpha_deg = check_alpha(alpha_deg)
     stiffness = check_stiffness(stiffness)
@@ -90,8 +85,8 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
 
     def run():
         end.append(run_lifetime_kernel(learner, INTEGRATORS[integrator].code, alpha_deg, stiffness,
-                                       interp.as_array() if sensing is None
-                                       else interp.as_array(sensing.sigma, sensing.seed),
+                                       interp.as_array(0.0 if sensing is None else sensing.sigma,
+                                                       0 if sensing is None else sensing.seed, hold_stable),
                                        params.as_array(), params.n_steps, out, log, start, env))
 
     if rule is not None:
@@ -102,6 +97,6 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
     return LifetimeResult(
         alpha0=alpha_deg, stiffness0=stiffness, end=LifetimeEnd(int(end[0])), episodes=n,
         alpha=float(out[L_ALPHA]), stiffness=float(out[L_STIFFNESS]), distance=float(out[L_DISTANCE]),
-        log=log[:n][:, list(_LOG_SLOTS)], angle_rule=angle_rule, stiffness_rule=stiffness_rule,
+        log=log[:n][:, list(LOG_ORDER)], angle_rule=angle_rule, stiffness_rule=stiffness_rule,
         interpretation=interp, rule=rule.name if rule is not None else None, integrator=integrator,
     )

@@ -263,3 +263,54 @@ def plot_condition_summary(summaries: list[dict], ax=None, reading: str | None =
                  + "; bars: 95% interval over seeds; dashed: the paper")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     return ax
+
+
+def plot_environment(summary: dict, family: str, ax=None):
+    """Success rate against one family of conditions of the environment study (issue 13): roughness σ
+    (cm), step height (cm) or wear W (% per episode), one line per learner and the baseline, with 95%
+    intervals over the ground seeds where there are several."""
+    ax = _axes(ax)
+    rows = [c for c in summary["conditions"] if c["family"] == family]
+    scale = {"roughness": 100.0, "step": 100.0, "wear": 100.0}[family]
+    x = np.array([c["value"] * scale for c in rows])
+    order = np.argsort(x)
+    for n, name in enumerate(r["learner"] for r in rows[0]["results"]):
+        y = np.array([next(r for r in c["results"] if r["learner"] == name)["success_rate"] for c in rows])
+        ci = [next(r for r in c["results"] if r["learner"] == name)["ci95"] for c in rows]
+        err = np.array([[y[i] - c[0], c[1] - y[i]] if c else [0.0, 0.0] for i, c in enumerate(ci)]).T
+        style = dict(color="0.4", linestyle="--") if name == "baseline" else dict(color=f"C{n}")
+        ax.errorbar(x[order], y[order], yerr=np.maximum(err[:, order], 0.0), marker="o", capsize=3, label=name,
+                    **style)
+    ax.set_xlabel({"roughness": "roughness σ (cm), segments of 0.5 m", "step": "step height at x = 10 m (cm)",
+                   "wear": "wear W (% of the stiffness per episode)"}[family])
+    if family == "wear":
+        ax.set_xscale("symlog", linthresh=0.1)
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(0, 100)
+    ax.set_title({"roughness": "Rough ground", "step": "One step", "wear": "Ageing legs"}[family]
+                 + ": share of starts that learn a stable gait")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_recovery(summary: dict, ax=None):
+    """The share of lifetimes stable before a mid-life change that are stable again after it, per learner
+    and change (issue 13), with the median number of episodes that took written on each bar."""
+    ax = _axes(ax)
+    changes = sorted({r["change"] for r in summary["recovery"]})
+    names = list(dict.fromkeys(r["learner"] for r in summary["recovery"]))
+    width = 0.8 / max(len(changes), 1)
+    for i, change in enumerate(changes):
+        rows = {r["learner"]: r for r in summary["recovery"] if r["change"] == change}
+        y = [100.0 * (rows[n]["recovered_share"] or 0.0) for n in names]
+        bars = ax.bar(np.arange(len(names)) + (i - (len(changes) - 1) / 2) * width, y, width, label=change)
+        for bar, n in zip(bars, names):
+            med = rows[n]["median_episodes"]
+            ax.annotate("—" if med is None else f"{med:g}", (bar.get_x() + bar.get_width() / 2, bar.get_height()),
+                        ha="center", va="bottom", fontsize="x-small")
+    ax.set_xticks(np.arange(len(names)), names, rotation=20, ha="right")
+    ax.set_ylabel("stable again after the change (% of those stable before)")
+    ax.set_ylim(0, 105)
+    ax.set_title("Changes in mid-life; numbers: median episodes to the first stable one after the change")
+    ax.legend(fontsize="small")
+    return ax

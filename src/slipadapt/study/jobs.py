@@ -215,3 +215,58 @@ def robustness(out: Path, conditions: list, readings: list[str], grid: Grid, pro
                                  load_baseline(where / BASELINE_DIR).distance))
                 _save(plot_condition_maps(rows), Path(out) / f"maps_{reading}.png")
     return result
+
+
+ENVIRONMENT_FIGURES = {"rough ground": "environment_roughness.png", "one step": "environment_steps.png",
+                       "ageing legs": "environment_wear.png", "changes in mid-life": "environment_recovery.png"}
+"""The environment study's figures in its directory."""
+
+
+def environment(out: Path, grid: Grid, interpretation: Interpretation, params: SLIPParams, seeds: int = 10,
+                rule: UserRule | None = None, progress: bool = False) -> dict:
+    """The environment study (:func:`~slipadapt.experiments.environment.run_environment`) into ``out``.
+
+    Each run (condition, seed) is stored in ``out/runs/`` as it finishes, so
+    an interrupted study resumes where it stopped; ``out/environment.json``
+    holds the summary, the figures and ``out/environment.md`` the report
+    section. A directory made with other options is refused.
+    """
+    from ..errors import InputError
+    from ..experiments.environment import default_conditions, run_environment
+    from ..results.store import read_json, write_json
+    from .figures import plot_environment, plot_recovery
+    from .report import environment_section
+
+    if not params.environment.is_default:
+        raise InputError("the environment study sets the ground, wear and load itself; give no --ground, "
+                         "--wear or --load options")
+    setup = {"grid": grid.to_dict(), "interpretation": interpretation.to_dict(), "params": params.to_dict(),
+             "seeds": seeds, "rule": rule.name if rule is not None else None}
+    with locked(out):
+        manifest = Path(out) / "manifest.json"
+        if manifest.is_file() and read_json(manifest).get("setup") != setup:
+            raise InputError(f"{str(out)[:80]} holds an environment study with other options; "
+                             "use another --out or remove it")
+        write_json(manifest, {"setup": setup})
+        runs_dir = Path(out) / "runs"
+        previous = {}
+        for path in sorted(runs_dir.glob("*/seed-*.json")) if runs_dir.is_dir() else ():
+            run = read_json(path)
+            previous[(run["condition"], run["seed"])] = run
+
+        def done(run: dict) -> None:
+            write_json(runs_dir / run["condition"] / f"seed-{run['seed']}.json", run)
+
+        summary = run_environment(grid, interpretation, params, rule, default_conditions(seeds), progress, done,
+                                  previous)
+        record = dict(summary, provenance=provenance(params=params, grid=grid, interpretation=interpretation,
+                                                     seeds=seeds, rule=setup["rule"]))
+        write_json(Path(out) / "environment.json", record)
+        for family, name in zip(("roughness", "step", "wear"), list(ENVIRONMENT_FIGURES.values())[:3]):
+            _save(plot_environment(summary, family), Path(out) / name)
+        _save(plot_recovery(summary), Path(out) / ENVIRONMENT_FIGURES["changes in mid-life"])
+        from ..results.store import write_bytes
+
+        text = "\n".join(environment_section(summary, ENVIRONMENT_FIGURES)) + "\n"
+        write_bytes(Path(out) / "environment.md", text.encode())
+    return record

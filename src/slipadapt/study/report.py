@@ -461,3 +461,71 @@ def write_report(out_dir: Path) -> tuple[Path, Path]:
     write_bytes(md, to_markdown(blocks).encode())
     write_bytes(page, to_html(blocks, "slipadapt reproduction report").encode())
     return md, page
+
+
+COPES, DEGRADES = 0.9, 0.5
+"""The verdict of the environment study: a learner *copes* with a condition where it keeps at least 90% of
+its success rate on flat ground with a new leg, *degrades* where it keeps 50–90%, and *fails* below that.
+Fixed before the study ran; they sort the numbers into words and are not fitted to them."""
+
+
+def _word(kept: float) -> str:
+    return "copes" if kept >= COPES else "degrades" if kept >= DEGRADES else "fails"
+
+
+def environment_verdict(summary: dict) -> list[str]:
+    """One plain line per learner: which conditions it copes with, degrades under or fails (issue 13)."""
+    by = {c["name"]: {r["learner"]: r["success_rate"] for r in c["results"]} for c in summary["conditions"]}
+    flat = by.get("wear-0%") or by.get("rough-0cm")
+    if flat is None:
+        return []
+    lines = []
+    for learner in flat:
+        words: dict[str, list[str]] = {"copes": [], "degrades": [], "fails": []}
+        for c in summary["conditions"]:
+            if c["name"] in ("wear-0%", "rough-0cm"):
+                continue
+            rate = by[c["name"]][learner]
+            kept = rate / flat[learner] if flat[learner] else float("nan")
+            if kept == kept:
+                words[_word(kept)].append(f"{c['name']} ({rate:.1f}%)")
+        rec = [r for r in summary.get("recovery", []) if r["learner"] == learner]
+        tail = "; ".join(f"after {r['change']} {100 * (r['recovered_share'] or 0):.0f}% of the lifetimes stable "
+                         f"before are stable again" + (f" (median {r['median_episodes']:g} episodes)"
+                                                       if r["median_episodes"] is not None else "") for r in rec)
+        parts = [f"{w} with {', '.join(v)}" for w, v in words.items() if v]
+        lines.append(f"- **{learner}** (flat ground: {flat[learner]:.1f}%): " + "; ".join(parts)
+                     + (f". Mid-life: {tail}." if tail else "."))
+    return lines
+
+
+def environment_section(summary: dict, figures: dict[str, str]) -> list[str]:
+    """The environment study as a report section (Markdown lines): its table, figures and verdict."""
+    names = [r["learner"] for r in summary["conditions"][0]["results"]]
+    lines = ["## Changing ground and ageing legs (§4, issue 13)", "",
+             "Success rate (%) of each learner from the 1600 starts under each condition; rough ground and the "
+             "mid-life change to rough ground are means over ground seeds with Student's t 95% interval of the "
+             "mean.", "",
+             "| condition | seeds | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names)]
+    for c in summary["conditions"]:
+        cells = []
+        for r in c["results"]:
+            ci = f" [{r['ci95'][0]:.1f}, {r['ci95'][1]:.1f}]" if r["ci95"] else ""
+            cells.append(f"{r['success_rate']:.2f}{ci}")
+        lines.append(f"| {c['name']} | {c['seeds']} | " + " | ".join(cells) + " |")
+    lines += [""] + [f"![{k}]({v})" for k, v in figures.items()] + [""]
+    if summary.get("recovery"):
+        lines += ["Changes in mid-life (from episode 20, 0-based): lifetimes of 100 episodes that go on after "
+                  "success, the learner holding its parameters while episodes are stable and learning again "
+                  "after a fall.", "",
+                  "| change | learner | stable before | stable again | first episode after already stable | "
+                  "median episodes |", "|---|---|---|---|---|---|"]
+        for r in summary["recovery"]:
+            share = "—" if r["recovered_share"] is None else f"{100 * r['recovered_share']:.1f}%"
+            first = "—" if r["unaffected_share"] is None else f"{100 * r['unaffected_share']:.1f}%"
+            med = "—" if r["median_episodes"] is None else f"{r['median_episodes']:g}"
+            lines.append(f"| {r['change']} | {r['learner']} | {r['stable_before']} | {share} | {first} | {med} |")
+        lines.append("")
+    lines += [f"Verdict (copes: keeps ≥ {COPES:.0%} of its flat-ground rate; degrades: {DEGRADES:.0%}–{COPES:.0%}; "
+              "fails: less):", ""] + environment_verdict(summary) + [""]
+    return lines
