@@ -129,6 +129,15 @@ def learners(rule: UserRule | None = None) -> dict:
     return out
 
 
+LEARNERS = ("baseline", "best angle (Table 1)", "best stiffness (Table 2)", "Fig. 7 pair", "best search pair",
+            "direction memory")
+"""The learners' names, in the order of tables and figures (stored runs keep their rates by name)."""
+
+
+def _ordered(names) -> list[str]:
+    return sorted(names, key=lambda n: (LEARNERS.index(n) if n in LEARNERS else len(LEARNERS), n))
+
+
 def recovery(stable: np.ndarray, change: int) -> dict:
     """Recovery from a change at episode ``change`` (0-based) of lifetimes whose per-episode stability is
     ``stable`` (bool, (lifetimes, episodes)).
@@ -167,7 +176,7 @@ def run_condition(condition: EnvCondition, seed: int, grid: Grid, interpretation
 def summarise(condition: EnvCondition, runs: list[dict]) -> dict:
     """A condition's runs over its seeds: each learner's mean success rate with a 95% t-interval (None
     for one seed), in the ``--json`` form of issue 13."""
-    names = list(runs[0]["rates"])
+    names = _ordered(runs[0]["rates"])
     env = condition.make(0)
     results = []
     for name in names:
@@ -183,7 +192,7 @@ def summarise(condition: EnvCondition, runs: list[dict]) -> dict:
 def summarise_recovery(condition: EnvCondition, runs: list[dict]) -> list[dict]:
     """Recovery of each learner from a mid-life change, pooled over the seeds."""
     out = []
-    for name in runs[0]["recovery"]:
+    for name in _ordered(runs[0]["recovery"]):
         parts = [r["recovery"][name] for r in runs]
         before = sum(p["stable_before"] for p in parts)
         recovered = sum(p["recovered"] for p in parts)
