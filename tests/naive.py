@@ -322,3 +322,77 @@ def _state_at_end(alpha_deg, k, params, events):
         return [u[2], u[3], f * dx, f * y - g]
     sol = solve_ivp(stance_rhs, (t0, params.duration), s, method="DOP853", rtol=1e-12, atol=1e-12)
     return (params.duration, *sol.y[:, -1])
+
+
+def reference_ground_events(alpha, k, params, height, t_end):
+    """:func:`reference_events` over the ground ``height(x)``, with solve_ivp's event finder.
+
+    The events are the kernels' (docs/conventions.md): a touchdown when the
+    leg's tip (x + l0·cos α, y − l0·sin α) descends through the ground under
+    it, h(x + l0·cos α) (also where h jumps up under it), a fall when the body
+    descends through h(x), a lift-off when the leg is back at l0; in stance
+    the foot stands at (x_f, h(x_f)). Jumps of h are sign changes too, which
+    the finder brackets like any other.
+    """
+    m, l0, g = params.mass, params.rest_length, params.gravity
+    y_td = params.touchdown_height(alpha)
+    dx_tip = l0 * math.cos(math.radians(alpha))
+    s = np.array([params.x0, params.y0, params.vx0, params.vy0])
+    t = 0.0
+    events = []
+    tol = dict(method="DOP853", rtol=1e-12, atol=1e-12)
+    while t < t_end:
+        def flight(_t, u):
+            return [u[2], u[3], 0.0, -g]
+
+        def touch(_t, u):
+            return u[1] - y_td - height(u[0] + dx_tip)
+        touch.terminal, touch.direction = True, -1.0
+
+        def ground(_t, u):
+            return u[1] - height(u[0])
+        ground.terminal, ground.direction = True, -1.0
+        sol = solve_ivp(flight, (t, t_end), s, events=[touch, ground], max_step=1e-3, **tol)
+        t, s = sol.t[-1], sol.y[:, -1]
+        if sol.status != 1:
+            break
+        if sol.t_events[1].size:
+            events.append(("fall", t, *s))
+            break
+        foot = s[0] + dx_tip
+        # where the tip meets a step's face the finder's root may lie a hair before the edge: the foot
+        # stands on the ground it meets, just past the root in the direction of motion
+        foot_y = height(foot + math.copysign(1e-9, s[2]))
+        events.append(("touchdown", t, *s))
+        leg0 = math.hypot(s[0] - foot, s[1] - foot_y)
+        ldot = ((s[0] - foot) * s[2] + (s[1] - foot_y) * s[3]) / leg0
+        at_rest = leg0 >= l0 * (1 - 1e-9)
+        if at_rest and ldot >= 0.0:
+            events.append(("liftoff", t, *s))
+            continue
+
+        def stance(_t, u):
+            dx, dy = u[0] - foot, u[1] - foot_y
+            leg = math.hypot(dx, dy)
+            f = k / m * (l0 - leg) / leg
+            return [u[2], u[3], f * dx, f * dy - g]
+
+        t_touch = t
+
+        def liftoff(t_, u, t_touch=t_touch, ldot=ldot, at_rest=at_rest):
+            r = math.hypot(u[0] - foot, u[1] - foot_y) - l0
+            if not at_rest:
+                return r
+            if t_ <= t_touch:
+                return ldot
+            return r / (t_ - t_touch)
+        liftoff.terminal, liftoff.direction = True, 1.0
+        sol = solve_ivp(stance, (t, t_end), s, events=[liftoff, ground], **tol)
+        t, s = sol.t[-1], sol.y[:, -1]
+        if sol.status != 1:
+            break
+        if sol.t_events[1].size:
+            events.append(("fall", t, *s))
+            break
+        events.append(("liftoff", t, *s))
+    return events

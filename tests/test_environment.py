@@ -150,8 +150,9 @@ def test_ground_options_reach_the_episode():
     assert rough.returncode == 0, rough.stderr
     assert json.loads(rough.stdout)["distance"] != flat["distance"]
     exact = run("episode", "--alpha", "68", "--stiffness", "20000", "--integrator", "exact", "--ground", "step",
-                "--step-x", "5", "--step-height", "0.05")
-    assert exact.returncode == 2 and "flat ground only" in exact.stderr
+                "--step-x", "5", "--step-height", "0.05", "--json")
+    assert exact.returncode == 0, exact.stderr
+    assert json.loads(exact.stdout)["distance"] != flat["distance"]
 
 
 def test_environment_in_the_stored_metadata(tmp_path):

@@ -8,10 +8,17 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from naive import naive_euler_episode, naive_ground_episode, naive_height, naive_lifetime
+from naive import (
+    naive_euler_episode,
+    naive_ground_episode,
+    naive_height,
+    naive_lifetime,
+    reference_ground_events,
+)
 
 from slipadapt.errors import InputError
 from slipadapt.kernels.euler import euler_episode, euler_trajectory
+from slipadapt.kernels.exact_ground import next_edge
 from slipadapt.kernels.ground import ground_episode, ground_height, ground_trajectory
 from slipadapt.kernels.layout import G_CELL0, G_CELLS, N_OUT, N_TRAJ, O_DISTANCE, O_FOOT_X, O_STEPS, T_X
 from slipadapt.model.environment import FLAT, Environment, Ground
@@ -20,6 +27,7 @@ from slipadapt.model.interpretation import DEFAULT, PAPER_LITERAL, SuccessCriter
 from slipadapt.model.params import SLIPParams
 from slipadapt.model.rules import RuleSet, all_rule_sets, rules_array
 from slipadapt.simulation.engine import FirstEpisodes, RulePairs, run_lifetimes
+from slipadapt.simulation.episode import run_episode
 from slipadapt.simulation.lifetime import run_lifetime
 from slipadapt.simulation.world import ground_rows, kernel_env
 
@@ -278,7 +286,77 @@ def test_bad_environments_are_refused(make, match):
         make()
 
 
-def test_exact_refuses_ground():
+def test_exact_trajectory_over_ground_is_refused():
     params = SLIPParams(environment=Environment(Ground("step", step_x=5.0, step_height=0.05)))
-    with pytest.raises(InputError, match="flat ground only"):
-        FirstEpisodes.run(Grid(n_alpha=2, n_stiffness=2), params, "exact")
+    with pytest.raises(InputError, match="does not record trajectories"):
+        run_episode(68.0, 20000.0, params, "exact", trajectory=True)
+
+
+@pytest.mark.parametrize("height", [0.05, -0.05, 0.1, -0.1, 0.2])
+@pytest.mark.parametrize("alpha,k", [(68.0, 20000.0), (60.0, 15000.0), (70.0, 30000.0), (75.0, 40000.0),
+                                     (72.0, 25000.0)])
+def test_exact_on_a_step_matches_solve_ivp(height, alpha, k):
+    ground = Ground("step", step_x=10.0, step_height=height)
+    params = SLIPParams(duration=4.0, environment=Environment(ground))
+    res = run_episode(alpha, k, params, "exact")
+    events = reference_ground_events(alpha, k, params, lambda x: naive_height(ground, [], x), params.duration)
+    fell = bool(events) and events[-1][0] == "fall"
+    assert (res.end.name == "FALL") == fell
+    assert res.stance_phases == sum(e[0] == "touchdown" for e in events)
+    if fell:
+        assert res.distance == pytest.approx(events[-1][2], abs=1e-8)
+        assert res.duration == pytest.approx(events[-1][1], abs=1e-8)
+
+
+def test_exact_over_a_face_touches_down_on_the_step():
+    # 68°, 20,000 N/m meets the face of a 5 cm step at x = 10 m with its tip while rising: it lands on the
+    # step with a compressed leg, and runs on (the reference agrees, test above); on flat ground the same
+    # stance would start from the ground
+    ground = Ground("step", step_x=10.0, step_height=0.05)
+    up = run_episode(68.0, 20000.0, SLIPParams(duration=4.0, environment=Environment(ground)), "exact")
+    flat = run_episode(68.0, 20000.0, SLIPParams(duration=4.0), "exact")
+    assert up.stable and up.distance != flat.distance
+
+
+@settings(max_examples=40, deadline=None)
+@given(alpha=st.floats(50.0, 80.0), k=st.floats(8000.0, 50000.0))
+def test_exact_ground_kernel_on_a_distant_step_is_the_flat_kernel(alpha, k):
+    # a step beyond the episode's reach changes nothing: the flight's closed form and the stance are the
+    # flat kernel's, operation for operation
+    far = SLIPParams(duration=3.0, environment=Environment(Ground("step", step_x=1000.0, step_height=0.05)))
+    a = run_episode(alpha, k, far, "exact")
+    b = run_episode(alpha, k, SLIPParams(duration=3.0), "exact")
+    assert (a.end, a.distance, a.stance_phases, a.steps) == (b.end, b.distance, b.stance_phases, b.steps)
+
+
+@settings(max_examples=200, deadline=None)
+@given(ground=grounds, x=st.floats(-5.0, 150.0), right=st.booleans())
+def test_next_edge_is_beyond_and_the_ground_is_level_before_it(ground, x, right):
+    params = SLIPParams(environment=Environment(ground))
+    g, _ = ground_rows(params, 1)
+    e = next_edge(g, 0, x, right)
+    if right:
+        assert e > x
+    else:
+        assert e < x
+    if math.isfinite(e):
+        a, b = (x, e) if right else (e, x)
+        inside = np.linspace(a, b, 9)[1:-1]
+        heights = {ground_height(g, 0, float(v)) for v in inside if a < v < b}
+        assert len(heights) <= 1
+    else:  # level from x on, in that direction
+        sign = 1.0 if right else -1.0
+        heights = {ground_height(g, 0, x + sign * d) for d in (1e-6, 0.3, 2.0, 17.0, 50.0)}
+        assert len(heights) == 1
+
+
+def test_exact_lifetimes_over_ground_match_single_lifetimes():
+    grid = Grid(n_alpha=4, n_stiffness=4)
+    interp = DEFAULT.replace(max_episodes=10)
+    params = SLIPParams(duration=2.0, environment=Environment(Ground("step", step_x=6.0, step_height=0.05)))
+    learner = RulePairs.of(ANGLE, None)
+    got = run_lifetimes(learner, FirstEpisodes.run(grid, params, "exact"), interp)
+    for s, (a0, k0) in enumerate(zip(*grid.pairs())):
+        one = run_lifetime(a0, k0, ANGLE, None, interp, params, "exact")
+        assert (got.end[0, s], got.episodes[0, s], got.distance[0, s]) == (int(one.end), one.episodes,
+                                                                            one.distance)

@@ -51,6 +51,7 @@ from ..model.interpretation import (
 from ..model.status import EpisodeEnd, LifetimeEnd
 from .euler import euler_episode
 from .exact import exact_record
+from .exact_ground import exact_ground_record
 from .ground import ground_episode
 from .layout import (
     E_ALPHA,
@@ -162,10 +163,13 @@ def simulate(integrator, alpha, k, p, n_steps, rec):
 
 @_jit_inline
 def simulate_on(integrator, alpha, k, p, grounds, q, n_steps, rec):
-    """:func:`simulate` over ground row ``q`` of ``grounds`` (:mod:`~slipadapt.kernels.ground`): the flat
+    """:func:`simulate` over ground row ``q`` of ``grounds`` (:mod:`~slipadapt.kernels.ground`,
+    :mod:`~slipadapt.kernels.exact_ground`): the flat
     kernels where the row is flat ground, so that flat ground computes exactly what it always did."""
     if grounds[q, G_KIND] == 0.0:
         return simulate(integrator, alpha, k, p, n_steps, rec)
+    if integrator == EXACT_CODE:
+        return exact_ground_record(alpha, k, p, grounds, q, rec)
     return ground_episode(alpha, k, p, grounds, q, n_steps, rec)
 
 

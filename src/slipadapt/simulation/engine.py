@@ -27,6 +27,7 @@ import numpy as np
 from ..errors import InputError
 from ..kernels.euler import euler_batch
 from ..kernels.exact import exact_batch
+from ..kernels.exact_ground import exact_ground_batch
 from ..kernels.exact_lanes import exact_lanes_batch
 from ..kernels.ground import ground_batch
 from ..kernels.lanes import lanes_batch
@@ -59,7 +60,7 @@ from ..model.rules import RuleSet
 from ..model.status import EpisodeEnd, LifetimeEnd
 from ..results.baseline import BaselineMap
 from ..results.provenance import provenance
-from .world import check_integrator_ground, first_ground, kernel_env
+from .world import first_ground, kernel_env
 
 LOG_ORDER = (E_ALPHA, E_STIFFNESS, E_DISTANCE, E_DELTA, E_STABLE)
 """Kernel log slots in the order of :data:`slipadapt.results.lifetime.LOG_COLUMNS`."""
@@ -111,14 +112,15 @@ class FirstEpisodes:
             if apex.shape != (alpha0.size, 2) or not np.isfinite(apex).all():
                 raise InputError(f"apex must hold a finite (y0, vx0) for each of the {alpha0.size} starts")
             apex.setflags(write=False)
-        check_integrator_ground(params, integrator)
         status = np.empty(alpha0.size, np.int64)
         record = np.empty((alpha0.size, N_OUT))
         first = cls(alpha0, stiffness0, status, record, params, integrator, grid, apex)
         ps, prow = first.start_params()
         ground = first_ground(params)
-        if ground is not None:
+        if ground is not None and integrator == EULER:
             ground_batch(alpha0, stiffness0, ps, ground[0], ground[1], params.n_steps, status, record, prow)
+        elif ground is not None:
+            exact_ground_batch(alpha0, stiffness0, ps, ground[0], ground[1], status, record, prow)
         elif integrator == EULER:
             euler_batch(alpha0, stiffness0, ps, params.n_steps, status, record, prow)
         else:

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..kernels.euler import euler_episode, euler_trajectory
 from ..kernels.exact import exact_episode
+from ..kernels.exact_ground import exact_ground_record
 from ..kernels.ground import ground_episode, ground_trajectory
 from ..kernels.layout import (
     N_OUT,
@@ -30,7 +31,7 @@ from ..model.integrators import DEFAULT_INTEGRATOR, EULER, check_integrator
 from ..model.params import SLIPParams, check_alpha, check_stiffness
 from ..model.status import EpisodeEnd
 from ..results.episode import EpisodeResult
-from .world import check_integrator_ground, first_ground
+from .world import check_trajectory_ground, first_ground
 
 
 def mechanical_energy(params: SLIPParams, stiffness: float, x: float, y: float,
@@ -61,12 +62,15 @@ def run_episode(alpha_deg: float, stiffness: float, params: SLIPParams | None = 
     params = SLIPParams() if params is None else params
     if trajectory:
         limits.check_trajectory(params.n_steps)
-    check_integrator_ground(params, integrator)
+    if trajectory:
+        check_trajectory_ground(params, integrator)
     p = params.as_array()
     out = np.full(N_OUT, np.nan)
     traj = None
     ground = first_ground(params)
-    if ground is not None:
+    if ground is not None and integrator != EULER:
+        status = exact_ground_record(alpha_deg, stiffness, p, ground[0], ground[1], out)
+    elif ground is not None:
         status = ground_episode(alpha_deg, stiffness, p, ground[0], ground[1], params.n_steps, out)
         if trajectory:
             buf = np.empty((params.n_steps + 1, N_TRAJ))

@@ -27,7 +27,7 @@ from ..model.status import LifetimeEnd
 from ..results.lifetime import LifetimeResult
 from .engine import LOG_ORDER, RulePairs, check_reading
 from .userrule import UserRule, run_guarded
-from .world import check_integrator_ground, kernel_env
+from .world import kernel_env
 
 
 def as_rule(rule: RuleSet | str | None) -> RuleSet | None:
@@ -76,7 +76,6 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
                          f"[{interp.alpha_min}, {interp.alpha_max}]°")
     params = SLIPParams() if params is None else params
     check_reading(interp, integrator)
-    check_integrator_ground(params, integrator)
     env = kernel_env(params, interp.max_episodes)
     learner = rule.dispatcher if rule is not None else RulePairs.of(angle_rule, stiffness_rule).kernel_form()
     out = np.full(N_LIFE, np.nan)

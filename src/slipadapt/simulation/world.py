@@ -55,8 +55,8 @@ def first_ground(params: SLIPParams) -> tuple[np.ndarray, int] | None:
     return grounds, int(ground_of[0])
 
 
-def check_integrator_ground(params: SLIPParams, integrator: str) -> None:
-    """Refuse ground profiles on integrators that do not support them (only Euler does)."""
+def check_trajectory_ground(params: SLIPParams, integrator: str) -> None:
+    """Refuse a trajectory of the exact integrator over a ground profile, which it does not record."""
     if integrator != EULER and not params.environment.ground.is_flat:
-        raise InputError(f"the {integrator} integrator runs on flat ground only; use --integrator euler "
-                         "for --ground " + params.environment.ground.kind)
+        raise InputError(f"the {integrator} integrator does not record trajectories over --ground "
+                         f"{params.environment.ground.kind}; use --integrator euler for the trajectory")
