@@ -65,7 +65,8 @@ def test_rough_ground_without_roughness_is_flat_ground():
     assert by["rough-5cm"]["results"] != by["rough-0cm"]["results"]
     assert summary["recovery"] == []
     lines = environment_verdict(summary)
-    assert len(lines) == len(flat) and all(line.startswith("- **") for line in lines)
+    assert len(lines) == len(flat) - 1 and all(line.startswith("- **") for line in lines)
+    assert not any("baseline" in line for line in lines)
 
 
 def test_environment_command_json_files_and_resume(tmp_path):

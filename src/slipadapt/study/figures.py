@@ -311,6 +311,6 @@ def plot_recovery(summary: dict, ax=None):
     ax.set_xticks(np.arange(len(names)), names, rotation=20, ha="right")
     ax.set_ylabel("stable again after the change (% of those stable before)")
     ax.set_ylim(0, 105)
-    ax.set_title("Changes in mid-life; numbers: median episodes to the first stable one after the change")
+    ax.set_title("Changes in mid-life; numbers: median episodes to recover")
     ax.legend(fontsize="small")
     return ax

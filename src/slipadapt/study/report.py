@@ -473,26 +473,38 @@ def _word(kept: float) -> str:
     return "copes" if kept >= COPES else "degrades" if kept >= DEGRADES else "fails"
 
 
+def _episodes(n: float | None) -> str:
+    return "" if n is None else f" (median {n:g} episode{'' if n == 1 else 's'})"
+
+
 def environment_verdict(summary: dict) -> list[str]:
-    """One plain line per learner: which conditions it copes with, degrades under or fails (issue 13)."""
+    """One plain line per learner: which conditions it copes with, degrades under or fails (issue 13).
+
+    Each learner is judged against its own rate on flat ground with a new
+    leg (``wear-0%``); the changes in mid-life are judged by recovery, not by
+    the success rate, which most lifetimes reach before the change. The
+    baseline is not a learner and gets no verdict.
+    """
     by = {c["name"]: {r["learner"]: r["success_rate"] for r in c["results"]} for c in summary["conditions"]}
     flat = by.get("wear-0%") or by.get("rough-0cm")
     if flat is None:
         return []
+    midlife = {r["change"] for r in summary.get("recovery", [])}
     lines = []
     for learner in flat:
+        if learner == "baseline":
+            continue
         words: dict[str, list[str]] = {"copes": [], "degrades": [], "fails": []}
         for c in summary["conditions"]:
-            if c["name"] in ("wear-0%", "rough-0cm"):
+            if c["name"] in ("wear-0%", "rough-0cm") or c["name"] in midlife:
                 continue
             rate = by[c["name"]][learner]
             kept = rate / flat[learner] if flat[learner] else float("nan")
             if kept == kept:
                 words[_word(kept)].append(f"{c['name']} ({rate:.1f}%)")
         rec = [r for r in summary.get("recovery", []) if r["learner"] == learner]
-        tail = "; ".join(f"after {r['change']} {100 * (r['recovered_share'] or 0):.0f}% of the lifetimes stable "
-                         f"before are stable again" + (f" (median {r['median_episodes']:g} episodes)"
-                                                       if r["median_episodes"] is not None else "") for r in rec)
+        tail = "; ".join(f"after {r['change']}, {100 * (r['recovered_share'] or 0):.0f}% of the lifetimes "
+                         f"stable before it are stable again{_episodes(r['median_episodes'])}" for r in rec)
         parts = [f"{w} with {', '.join(v)}" for w, v in words.items() if v]
         lines.append(f"- **{learner}** (flat ground: {flat[learner]:.1f}%): " + "; ".join(parts)
                      + (f". Mid-life: {tail}." if tail else "."))
