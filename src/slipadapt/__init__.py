@@ -26,6 +26,7 @@ _EXPORTS: dict[str, str] = {
     "UnfixedScaling": "model.interpretation", "JointUpdate": "model.interpretation",
     "RuleSet": "model.rules", "all_rule_sets": "model.rules", "rules_array": "model.rules",
     "EpisodeEnd": "model.status", "LifetimeEnd": "model.status", "INTEGRATORS": "model.integrators",
+    "Environment": "model.environment", "Ground": "model.environment",
     # simulation
     "run_episode": "simulation.episode", "run_lifetime": "simulation.lifetime",
     "FirstEpisodes": "simulation.engine", "RulePairs": "simulation.engine", "run_lifetimes": "simulation.engine",
@@ -43,13 +44,13 @@ _EXPORTS: dict[str, str] = {
     "run_combinations": "experiments.combine", "run_search": "experiments.search",
     "calibrate": "experiments.calibrate", "fig5": "experiments.landscape",
     "run_robustness": "experiments.robustness", "Condition": "model.conditions", "CONDITIONS": "model.conditions",
-    "load_robustness": "results.robustness",
+    "load_robustness": "results.robustness", "run_environment": "experiments.environment",
     # the study
     "reproduce": "study.reproduce", "write_report": "study.report",
     "plot_baseline": "study.figures", "plot_rule_sweep": "study.figures", "plot_learning_map": "study.figures",
     "plot_combination": "study.figures", "plot_lifetime_on_landscape": "study.figures",
     "plot_search_table": "study.figures", "plot_search_histogram": "study.figures",
-    "save_figure": "study.figures",
+    "save_figure": "study.figures", "plot_environment": "study.figures", "plot_recovery": "study.figures",
 }
 
 __all__ = sorted(_EXPORTS)

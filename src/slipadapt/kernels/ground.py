@@ -38,6 +38,7 @@ from .layout import (
     G_HEIGHT,
     G_KIND,
     G_LENGTH,
+    G_TOP,
     G_X,
     O_DISTANCE,
     O_DURATION,
@@ -83,11 +84,14 @@ def ground_height(grounds, q, x):
 
 
 @nb.njit(cache=True, inline="always")
-def _step_on(x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot_dx, grounds, q):
+def _step_on(x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot_dx, grounds, q, top):
     """One Euler step over ground ``q`` and its phase guards.
 
     Returns the new (x, y, vx, vy, stance, foot_x, foot_y, leg) and two
     flags: fell (y < h(x)) and touched (a touchdown happened in this step).
+    ``top`` is the ground's highest height: a body or tip above it cannot
+    meet the ground, so the guards look the height up only below it, and
+    decide exactly as if they had.
     """
     if stance:
         s = w * (l0 - leg) / leg
@@ -102,7 +106,7 @@ def _step_on(x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot
     y = y + dt * vy
     vx = vx + dt * ax
     vy = vy + dt * ay
-    if y < ground_height(grounds, q, x):
+    if y < top and y < ground_height(grounds, q, x):
         return x, y, vx, vy, stance, foot_x, foot_y, leg, True, False
     touched = False
     if stance:
@@ -111,7 +115,7 @@ def _step_on(x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot
         leg = math.sqrt(dx * dx + dy * dy)
         if leg >= l0:
             stance = False
-    elif (y_old - y_td > ground_height(grounds, q, x_old + foot_dx)
+    elif (y - y_td <= top and y_old - y_td > ground_height(grounds, q, x_old + foot_dx)
           and y - y_td <= ground_height(grounds, q, x + foot_dx)):
         stance = True
         touched = True
@@ -129,9 +133,14 @@ def ground_episode(alpha_deg, stiffness, p, grounds, q, n_steps, out):
 
     The record is the flat kernel's (``O_FOOT_X`` is the last foot's x; its
     height is h there). Returns an :class:`EpisodeEnd` code.
+
+    The steps are :func:`_step_on`'s operations in the same order, written as
+    one loop per phase: a loop over both phases keeps more numbers live than
+    the registers hold, and ran at half the speed (this VM, 2026-12-17).
     """
     l0, g, dt, w, y_td, foot_dx = _setup(alpha_deg, stiffness, p)
     x, y, vx, vy = p[P_X0], p[P_Y0], p[P_VX0], p[P_VY0]
+    top = grounds[q, G_TOP]
     stance = False
     foot_x = np.nan
     foot_y = np.nan
@@ -139,20 +148,56 @@ def ground_episode(alpha_deg, stiffness, p, grounds, q, n_steps, out):
     touchdowns = 0
     path = 0.0
     status = _TIME
-    steps = n_steps
-    for i in range(n_steps):
-        path += abs(dt * vx)
-        x, y, vx, vy, stance, foot_x, foot_y, leg, fell, touched = _step_on(
-            x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot_dx, grounds, q)
-        if fell:
-            status = _FALL
-            steps = i + 1
+    i = 0
+    while i < n_steps:
+        if not stance:
+            while i < n_steps:
+                path += abs(dt * vx)
+                x_old = x
+                y_old = y
+                x = x + dt * vx
+                y = y + dt * vy
+                vx = vx + dt * 0.0
+                vy = vy + dt * -g
+                i += 1
+                if y < top and y < ground_height(grounds, q, x):
+                    status = _FALL
+                    break
+                if (y - y_td <= top and y_old - y_td > ground_height(grounds, q, x_old + foot_dx)
+                        and y - y_td <= ground_height(grounds, q, x + foot_dx)):
+                    stance = True
+                    touchdowns += 1
+                    foot_x = x + foot_dx
+                    foot_y = ground_height(grounds, q, foot_x)
+                    dx = x - foot_x
+                    dy = y - foot_y
+                    leg = math.sqrt(dx * dx + dy * dy)
+                    break
+        else:
+            while i < n_steps:
+                path += abs(dt * vx)
+                s = w * (l0 - leg) / leg
+                ax = s * (x - foot_x)
+                ay = s * (y - foot_y) - g
+                x = x + dt * vx
+                y = y + dt * vy
+                vx = vx + dt * ax
+                vy = vy + dt * ay
+                i += 1
+                if y < top and y < ground_height(grounds, q, x):
+                    status = _FALL
+                    break
+                dx = x - foot_x
+                dy = y - foot_y
+                leg = math.sqrt(dx * dx + dy * dy)
+                if leg >= l0:
+                    stance = False
+                    break
+        if status == _FALL:
             break
-        if touched:
-            touchdowns += 1
     out[O_DISTANCE] = x
-    out[O_DURATION] = steps * dt
-    out[O_STEPS] = steps
+    out[O_DURATION] = i * dt
+    out[O_STEPS] = i
     out[O_STANCE_PHASES] = touchdowns
     out[O_X] = x
     out[O_Y] = y
@@ -174,10 +219,11 @@ def ground_trajectory(alpha_deg, stiffness, p, grounds, q, n_steps, traj):
     foot_x = np.nan
     foot_y = np.nan
     leg = l0
+    top = grounds[q, G_TOP]
     _record(traj, 0, 0.0, x, y, vx, vy, stance)
     for i in range(n_steps):
         x, y, vx, vy, stance, foot_x, foot_y, leg, fell, touched = _step_on(
-            x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot_dx, grounds, q)
+            x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot_dx, grounds, q, top)
         _record(traj, i + 1, (i + 1) * dt, x, y, vx, vy, stance)
         if fell:
             return i + 2

@@ -87,4 +87,5 @@ G_X = GROUND_FIELDS.index("x")  # X of a step or of the stairs, m
 G_LENGTH = GROUND_FIELDS.index("length")  # L of the stairs or of the rough segments, m
 G_HEIGHT = GROUND_FIELDS.index("height")  # H of a step or of each stair, m
 G_CELLS = GROUND_FIELDS.index("cells")  # number of rough segments
+G_TOP = GROUND_FIELDS.index("top")  # the highest the ground gets, m (inf for climbing stairs)
 G_CELL0 = len(GROUND_FIELDS)

@@ -48,8 +48,9 @@ class GroundKind(IntEnum):
 GROUND_KINDS = tuple(k.name.lower() for k in GroundKind)
 """Names of the ground profiles, as ``--ground`` takes them."""
 
-GROUND_FIELDS = ("kind", "x", "length", "height", "cells")
-"""Slots of a ground row as the kernels take it (:meth:`Ground.row`); the cell heights (m) follow."""
+GROUND_FIELDS = ("kind", "x", "length", "height", "cells", "top")
+"""Slots of a ground row as the kernels take it (:meth:`Ground.row`); the cell heights (m) follow.
+``top`` is the highest the ground gets (m, inf for stairs that climb): above it nothing can touch it."""
 
 _PARAMETERS = {GroundKind.FLAT: (), GroundKind.STEP: ("step_x", "step_height"),
                GroundKind.STAIRS: ("step_x", "step_length", "step_height"),
@@ -144,9 +145,12 @@ class Ground:
         segments cover ``reach`` (m), further than an episode can go.
         """
         n = self.cells_for(reach)
-        head = [float(self.code), self.step_x or 0.0, self.step_length or self.segment or 0.0,
-                self.step_height or 0.0, float(n)]
         cells = self.cell_heights(n, episode) if n else np.zeros(0)
+        h = self.step_height or 0.0
+        top = {GroundKind.FLAT: 0.0, GroundKind.STEP: max(h, 0.0),
+               GroundKind.STAIRS: math.inf if h > 0.0 else 0.0,
+               GroundKind.ROUGH: max(float(cells.max()) if n else 0.0, 0.0)}[self.code]
+        head = [float(self.code), self.step_x or 0.0, self.step_length or self.segment or 0.0, h, float(n), top]
         return np.concatenate([np.array(head, dtype=np.float64), cells])
 
     def to_dict(self) -> dict:
