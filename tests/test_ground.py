@@ -360,3 +360,18 @@ def test_exact_lifetimes_over_ground_match_single_lifetimes():
         one = run_lifetime(a0, k0, ANGLE, None, interp, params, "exact")
         assert (got.end[0, s], got.episodes[0, s], got.distance[0, s]) == (int(one.end), one.episodes,
                                                                             one.distance)
+
+
+@settings(max_examples=60, deadline=None)
+@given(ground=grounds, alpha=st.floats(45.0, 85.0), k=st.floats(5000.0, 60000.0),
+       y0=st.floats(0.9, 1.3), vx0=st.floats(3.0, 6.0))
+def test_coasting_flights_change_no_bit(ground, alpha, k, y0, vx0):
+    # without the path length the flights coast where they are proven clear of the ground: same record
+    params = SLIPParams(duration=3.0, y0=y0, vx0=vx0, environment=Environment(ground))
+    g, _ = ground_rows(params, 1)
+    a, b = np.empty(N_OUT), np.empty(N_OUT)
+    sa = ground_episode(alpha, k, params.as_array(), g, 0, params.n_steps, a, True)
+    sb = ground_episode(alpha, k, params.as_array(), g, 0, params.n_steps, b, False)
+    assert sa == sb
+    assert np.isnan(b[10])
+    np.testing.assert_array_equal(np.delete(a, 10), np.delete(b, 10))

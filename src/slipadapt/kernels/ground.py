@@ -32,6 +32,7 @@ import numpy as np
 from ..model.environment import GroundKind
 from ..model.status import EpisodeEnd
 from .euler import BATCH_CHUNK, _record, _setup
+from .flight import clear_steps, coast
 from .layout import (
     G_CELL0,
     G_CELLS,
@@ -127,8 +128,26 @@ def _step_on(x, y, vx, vy, stance, foot_x, foot_y, leg, l0, g, dt, w, y_td, foot
     return x, y, vx, vy, stance, foot_x, foot_y, leg, False, touched
 
 
+CLEARANCE = 0.01
+"""How far (m) the leg's tip must be above the ground's highest point for a flight to coast."""
+
+
+@nb.njit(cache=True, inline="always")
+def _clear(y, vy, y_td, top, g, dt, n_max):
+    """Flight steps from (y, vy), the tip above ``top`` by :data:`CLEARANCE`, that certainly keep the tip
+    above ``top`` (m), and so the body too: :func:`~slipadapt.kernels.flight.clear_steps` with the
+    touchdown height raised by ``top``. Its count also stays above that height past the apex only where
+    the apex is above it, which is checked here with a margin; else 0, and the guarded steps decide.
+    Rising steps keep the tip above where it started."""
+    if not (g > 0.0 and dt > 0.0):
+        return 0
+    if not y + vy * vy / (2.0 * g) - abs(dt * vy) - CLEARANCE > y_td + top:
+        return 0
+    return clear_steps(y, vy, y_td + top, g, dt, n_max)
+
+
 @nb.njit(cache=True)
-def ground_episode(alpha_deg, stiffness, p, grounds, q, n_steps, out):
+def ground_episode(alpha_deg, stiffness, p, grounds, q, n_steps, out, track_path=True):
     """:func:`~slipadapt.kernels.euler.euler_episode` over ground row ``q`` of ``grounds``.
 
     The record is the flat kernel's (``O_FOOT_X`` is the last foot's x; its
@@ -137,6 +156,10 @@ def ground_episode(alpha_deg, stiffness, p, grounds, q, n_steps, out):
     The steps are :func:`_step_on`'s operations in the same order, written as
     one loop per phase: a loop over both phases keeps more numbers live than
     the registers hold, and ran at half the speed (this VM, 2026-12-17).
+    Without ``track_path`` (``O_PATH`` is then NaN) the flight steps that
+    :func:`_clear` proves clear of the ground are taken without their guards
+    (:func:`~slipadapt.kernels.flight.coast`, the same operations), as the
+    lane engine takes them on flat ground.
     """
     l0, g, dt, w, y_td, foot_dx = _setup(alpha_deg, stiffness, p)
     x, y, vx, vy = p[P_X0], p[P_Y0], p[P_VX0], p[P_VY0]
@@ -152,6 +175,12 @@ def ground_episode(alpha_deg, stiffness, p, grounds, q, n_steps, out):
     while i < n_steps:
         if not stance:
             while i < n_steps:
+                if not track_path and y - y_td > top + CLEARANCE:
+                    n = _clear(y, vy, y_td, top, g, dt, n_steps - i)
+                    x, y, vx, vy = coast(x, y, vx, vy, n, g, dt)
+                    i += n
+                    if i >= n_steps:
+                        break
                 path += abs(dt * vx)
                 x_old = x
                 y_old = y
@@ -205,7 +234,7 @@ def ground_episode(alpha_deg, stiffness, p, grounds, q, n_steps, out):
     out[O_VY] = vy
     out[O_STANCE] = 1.0 if stance else 0.0
     out[O_FOOT_X] = foot_x
-    out[O_PATH] = path
+    out[O_PATH] = path if track_path else np.nan
     return status
 
 

@@ -162,15 +162,16 @@ def simulate(integrator, alpha, k, p, n_steps, rec):
 
 
 @_jit_inline
-def simulate_on(integrator, alpha, k, p, grounds, q, n_steps, rec):
+def simulate_on(integrator, alpha, k, p, grounds, q, n_steps, rec, track_path):
     """:func:`simulate` over ground row ``q`` of ``grounds`` (:mod:`~slipadapt.kernels.ground`,
     :mod:`~slipadapt.kernels.exact_ground`): the flat
-    kernels where the row is flat ground, so that flat ground computes exactly what it always did."""
+    kernels where the row is flat ground, so that flat ground computes exactly what it always did.
+    ``track_path``: the record needs the path length (the ``path_length`` reading of D)."""
     if grounds[q, G_KIND] == 0.0:
         return simulate(integrator, alpha, k, p, n_steps, rec)
     if integrator == EXACT_CODE:
         return exact_ground_record(alpha, k, p, grounds, q, rec)
-    return ground_episode(alpha, k, p, grounds, q, n_steps, rec)
+    return ground_episode(alpha, k, p, grounds, q, n_steps, rec, track_path)
 
 
 @_jit_inline
@@ -185,7 +186,8 @@ def memo_episode(integrator, alpha, k, interp, p, grounds, q, n_steps, rec, memo
     status, distance, _ = recall_episode(memos, j, alpha, k)
     if status >= 0:
         return status, distance
-    status = simulate_on(integrator, alpha, k, p, grounds, q, n_steps, rec)
+    status = simulate_on(integrator, alpha, k, p, grounds, q, n_steps, rec,
+                         int(interp[I_DISTANCE]) == Distance.PATH_LENGTH)
     distance = episode_distance(status, rec, interp, p)
     store_episode(memos, j, alpha, k, status, distance, rec[O_STEPS])
     return status, distance
