@@ -210,8 +210,10 @@ def test_batch_is_the_same_on_one_thread():
 def test_interpretation_round_trips_and_validates():
     for interp in (DEFAULT, PAPER_LITERAL):
         assert Interpretation.from_dict(interp.to_dict()) == interp
-        assert len(interp.as_array()) == len(INTERPRETATION_FIELDS) + 2  # then the sensing noise's σ and seed
-        assert interp.as_array()[-2:].tolist() == [0.0, 0.0]
+        # then the sensing noise's σ and seed, and whether the learner holds after a stable episode
+        assert len(interp.as_array()) == len(INTERPRETATION_FIELDS) + 3
+        assert interp.as_array()[-3:].tolist() == [0.0, 0.0, 0.0]
+        assert interp.as_array(0.5, 7, True)[-3:].tolist() == [0.5, 7.0, 1.0]
     with pytest.raises(ValueError):
         Interpretation(angle_unit="gradians")
     with pytest.raises(ValueError):
