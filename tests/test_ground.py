@@ -375,3 +375,26 @@ def test_coasting_flights_change_no_bit(ground, alpha, k, y0, vx0):
     assert sa == sb
     assert np.isnan(b[10])
     np.testing.assert_array_equal(np.delete(a, 10), np.delete(b, 10))
+
+
+TODAY = "1937cce68c1cbf91277800f8c22f2a5997c236a2395fe1c69be6686547c54698"
+"""sha256 of the results below computed by the commit before the environment (912789e), 2026-12-17."""
+
+
+@pytest.mark.parametrize("engine", ["lanes", "scalar"])
+def test_flat_ground_without_wear_or_load_gives_the_results_of_before(engine):
+    import hashlib
+
+    h = hashlib.sha256()
+    grid = Grid(n_alpha=10, n_stiffness=10)
+    for integrator in ("euler", "exact"):
+        first = FirstEpisodes.run(grid, SLIPParams(environment=Environment()), integrator)
+        h.update(first.status.tobytes())
+        h.update(first.record.tobytes())
+        for interp in (DEFAULT, PAPER_LITERAL):
+            for parameter in ("angle", "stiffness"):
+                learner = RulePairs.one_parameter(parameter, rules_array(all_rule_sets()[::40]))
+                out = run_lifetimes(learner, first, interp, engine=engine)
+                for a in (out.end, out.episodes, out.alpha, out.stiffness, out.distance):
+                    h.update(np.ascontiguousarray(a).tobytes())
+    assert h.hexdigest() == TODAY
