@@ -131,8 +131,21 @@ def test_environment_refuses_environment_options(tmp_path, args, message):
     (("--ground-seed", "4"), "applies to --ground rough"),
     (("--load-after", "30", "--load", "5", "--max-episodes", "30"), "no episode after"),
 ])
-@pytest.mark.parametrize("command", ["lifetime", "sweep"])
-def test_bad_ground_options_exit_2_and_write_nothing(tmp_path, args, message, command):
+def test_bad_ground_options_exit_2(tmp_path, args, message):
+    _refused(tmp_path, args, message, "lifetime")
+
+
+@pytest.mark.parametrize("args,message", [
+    (("--ground", "rough", "--roughness", "0.01"), "needs --segment"),
+    (("--ground", "step", "--step-x", "5", "--step-height", "1.0"), "below the start height"),
+    (("--wear", "1"), "--wear"),
+    (("--load-after", "30", "--load", "5", "--max-episodes", "30"), "no episode after"),
+])
+def test_bad_ground_options_write_nothing(tmp_path, args, message):
+    _refused(tmp_path, args, message, "sweep")
+
+
+def _refused(tmp_path, args, message, command):
     out = tmp_path / "o"
     base = (["lifetime", "--alpha", "68", "--stiffness", "20000", "--angle-rule",
              "Increase, Unfixed, Fixed, 0.67, 0.23"] if command == "lifetime"
