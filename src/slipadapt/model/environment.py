@@ -119,7 +119,7 @@ class Ground:
 
     @property
     def is_flat(self) -> bool:
-        """Whether h ≡ 0 (flat ground, or rough ground with σ = 0 is *not* counted: it is drawn)."""
+        """Whether this is the flat profile (rough ground with σ = 0 is not: its heights are drawn, ±0)."""
         return self.code is GroundKind.FLAT
 
     def cell_heights(self, n: int, episode: int | None = None) -> np.ndarray:
@@ -160,16 +160,6 @@ class Ground:
         if self.code is GroundKind.ROUGH:
             d["seed"] = self.seed
         return d
-
-    def describe(self) -> str:
-        """Short text for tables and figures: "flat", "step +5 cm at 10 m", "rough σ = 2 cm"."""
-        if self.code is GroundKind.STEP:
-            return f"step {self.step_height * 100:+g} cm at {self.step_x:g} m"
-        if self.code is GroundKind.STAIRS:
-            return f"stairs {self.step_height * 100:+g} cm every {self.step_length:g} m from {self.step_x:g} m"
-        if self.code is GroundKind.ROUGH:
-            return f"rough σ = {self.roughness * 100:g} cm, L = {self.segment:g} m, seed {self.seed}"
-        return "flat"
 
 
 FLAT = Ground()
@@ -232,11 +222,6 @@ class Environment:
         """Whether this is the paper's fixed world: flat ground, no wear, no load."""
         return self == Environment()
 
-    @property
-    def changes(self) -> bool:
-        """Whether episodes of one lifetime can meet different conditions."""
-        return self.per_episode or self.change_after is not None or self.wear > 0.0 or self.load_after is not None
-
     def check_height(self, y0: float) -> None:
         """Refuse a step as high as the start height ``y0`` (m) or higher: |H| < y0."""
         h = self.ground.step_height
@@ -278,11 +263,6 @@ class Environment:
         """The first episode that carries the load (``max_episodes`` if none does)."""
         return max_episodes if self.load_after is None else min(self.load_after, max_episodes)
 
-    def ground_at(self, episode: int, reach: float) -> np.ndarray:
-        """The ground row of one episode (0-based)."""
-        rows = self.grounds(reach, episode + 1) if self.per_episode else self.grounds(reach, 1)
-        return rows[int(self.ground_index(episode + 1)[episode])]
-
     def to_dict(self) -> dict:
         """Plain-dict form, for metadata of stored results."""
         d = asdict(self)
@@ -291,20 +271,8 @@ class Environment:
 
     @classmethod
     def from_dict(cls, d: dict) -> "Environment":
-        """The inverse of :meth:`to_dict`."""
-        d = dict(d)
-        return cls(**dict(d, ground=Ground(**d.pop("ground", {}))))
-
-    def describe(self) -> str:
-        """Short text: the ground and what changes."""
-        parts = [self.ground.describe() + (" (new every episode)" if self.per_episode else "")]
-        if self.change_after is not None:
-            parts = [f"flat, then {parts[0]} from episode {self.change_after}"]
-        if self.wear:
-            parts.append(f"wear {self.wear * 100:g}% per episode")
-        if self.load_after is not None:
-            parts.append(f"+{self.load:g} kg from episode {self.load_after}")
-        return ", ".join(parts)
+        """The inverse of :meth:`to_dict` (``__post_init__`` makes the ground's dict a :class:`Ground`)."""
+        return cls(**d)
 
 
 def reach(x0: float, y0: float, vx0: float, vy0: float, gravity: float, duration: float, rest_length: float,
