@@ -30,7 +30,7 @@ episodes that took (1: the first episode after the change was stable).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -42,6 +42,7 @@ from ..model.interpretation import DEFAULT, Interpretation, SuccessCriterion
 from ..model.params import SLIPParams
 from ..model.rules import RuleSet
 from ..model.status import LifetimeEnd
+from ..results.lifetime import LOG_COLUMNS
 from ..simulation.engine import FirstEpisodes, RulePairs, run_lifetimes
 from ..simulation.userrule import UserRule
 from .robustness import spread
@@ -50,6 +51,9 @@ SEARCH_BEST = (RuleSet.parse("Increase, Unfixed, Unfixed, 0.12, 0.01"),
                RuleSet.parse("Increase, Unfixed, Fixed, 1.00, 0.01"))
 """The best pair of the 640,000-pair search under the default reading (94.94%, README; R5 of the angle rule
 set is never read, since both its amounts follow Eq. 1)."""
+
+STABLE = LOG_COLUMNS.index("stable")
+"""Column of a lifetime's log that says whether the episode was stable."""
 
 ROUGHNESS = (0.0, 0.01, 0.02, 0.05, 0.10)
 """σ of the rough conditions, m."""
@@ -159,17 +163,17 @@ def recovery(stable: np.ndarray, change: int) -> dict:
 def run_condition(condition: EnvCondition, seed: int, grid: Grid, interpretation: Interpretation,
                   params: SLIPParams, rule: UserRule | None = None) -> dict:
     """One seed of one condition: each learner's success rate (%), and its recovery for a mid-life change."""
-    world = SLIPParams(**dict(params.to_dict(), environment=condition.make(seed)))
+    world = replace(params, environment=condition.make(seed))
     first = FirstEpisodes.run(grid, world)
+    going_on = interpretation.replace(success=SuccessCriterion.FINAL_STABLE)
+    change = world.environment.change_after or world.environment.load_after
     rates, recoveries = {}, {}
     for name, learner in learners(rule).items():
         out = run_lifetimes(learner, first, interpretation)
         rates[name] = 100.0 * float((out.end == int(LifetimeEnd.SUCCESS)).mean())
         if condition.midlife:
-            going_on = interpretation.replace(success=SuccessCriterion.FINAL_STABLE)
             logs = run_lifetimes(learner, first, going_on, logs=True, hold_stable=True).log
-            change = world.environment.change_after or world.environment.load_after
-            recoveries[name] = recovery(logs[0, :, :, 4] == 1.0, change)
+            recoveries[name] = recovery(logs[0, :, :, STABLE] == 1.0, change)
     return {"condition": condition.name, "seed": seed, "rates": rates, "recovery": recoveries}
 
 

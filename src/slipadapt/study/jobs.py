@@ -233,7 +233,7 @@ def environment(out: Path, grid: Grid, interpretation: Interpretation, params: S
     """
     from ..errors import InputError
     from ..experiments.environment import default_conditions, run_environment
-    from ..results.store import read_json, write_json
+    from ..results.store import read_json, write_bytes, write_json
     from .figures import plot_environment, plot_recovery
     from .report import environment_section
 
@@ -265,8 +265,6 @@ def environment(out: Path, grid: Grid, interpretation: Interpretation, params: S
         for family, name in zip(("roughness", "step", "wear"), list(ENVIRONMENT_FIGURES.values())[:3]):
             _save(plot_environment(summary, family), Path(out) / name)
         _save(plot_recovery(summary), Path(out) / ENVIRONMENT_FIGURES["changes in mid-life"])
-        from ..results.store import write_bytes
-
         text = "\n".join(environment_section(summary, ENVIRONMENT_FIGURES)) + "\n"
         write_bytes(Path(out) / "environment.md", text.encode())
     return record
