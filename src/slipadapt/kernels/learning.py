@@ -405,14 +405,22 @@ def fixed_world(max_episodes: int) -> tuple:
             np.zeros(max_episodes, np.int64), int(max_episodes), 0.0)
 
 
+def loaded_rows(ps: np.ndarray, env) -> np.ndarray:
+    """Parameter rows (or one row) ``ps`` with the mass the body has from ``env``'s first loaded episode on:
+    m + load (the same bits as ``ps`` where the load is 0)."""
+    loaded = np.array(ps, dtype=np.float64)
+    loaded[..., P_MASS] = loaded[..., P_MASS] + env[5]
+    return loaded
+
+
 def env_memos(env) -> int:
     """Memos one start needs under ``env``: one per combination of ground and mass its episodes meet."""
     return int(env[3].max()) + 1 if env[3].size else 1
 
 
 @_jit
-def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_status, first_d, memory, memos, j,
-             out, log, s, env):
+def lifetime(learner, r, integrator, alpha0, k0, interp, p, p_loaded, n_steps, first_status, first_d, memory,
+             memos, j, out, log, s, env):
     """Run the lifetime of rule pair ``r`` of ``learner`` from start ``s`` at (α0 in degrees, k0 in N/m);
     return a :class:`LifetimeEnd` code.
 
@@ -430,7 +438,8 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
     episode, memo of each episode, first loaded episode, load in kg) is what
     each episode meets (:class:`~slipadapt.model.environment.Environment`):
     episode e runs over ground row ``ground[e]`` with the leg's stiffness
-    k·decay[e] and, from the first loaded episode on, mass m + load. The
+    k·decay[e] and, from the first loaded episode on, the parameters
+    ``p_loaded`` (``p`` with mass m + load: :func:`loaded_rows`). The
     learner sees and adapts the stiffness it commands, k; the log holds k.
     :func:`fixed_world` is the paper's world, in which this is the lifetime
     without an environment, operation for operation (k·1.0 = k).
@@ -439,12 +448,8 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
     episode that does not end the lifetime is followed by no learning step:
     the learner keeps α and k and resumes learning after the next fall.
     """
-    grounds, ground_of, decay, memo_of, load_from, load = env
+    grounds, ground_of, decay, memo_of, load_from, _ = env
     rec = np.empty(N_OUT)
-    loaded = p
-    if load_from < int(interp[I_MAX_EPISODES]):
-        loaded = p.copy()
-        loaded[P_MASS] = p[P_MASS] + load
     alpha = alpha0
     k = k0
     d_prev = 0.0
@@ -454,7 +459,7 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
             status = first_status
             distance = first_d
         else:
-            pe = loaded if e >= load_from else p
+            pe = p_loaded if e >= load_from else p
             status, distance = memo_episode(integrator, alpha, k * decay[e], interp, pe, grounds, ground_of[e],
                                             n_steps, rec, memos, j + memo_of[e])
         seen = sensed(distance, interp, s, e)
@@ -473,7 +478,7 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, n_steps, first_statu
 
 
 def _lifetime_batch(tasks, n_task_starts, learner, integrator, alpha0, k0, first_status, first_d, interp, ps,
-                    prow, n_steps, rows, table_size, status, out, env, n_memos, logs):
+                    ps_loaded, prow, n_steps, rows, table_size, status, out, env, n_memos, logs):
     no_log = np.empty((0, N_LOG))
     keep = logs.shape[0] > 0
     n_pairs = rule_pairs(learner)
@@ -485,11 +490,12 @@ def _lifetime_batch(tasks, n_task_starts, learner, integrator, alpha0, k0, first
         for i in range(n_task_starts[t]):
             s = tasks[t, i]
             p = ps[prow[s]]
+            p_loaded = ps_loaded[prow[s]]
             for m in range(n_memos):
                 clear(memos, m)
             for r in range(n_pairs):
                 log = logs[r, s] if keep else no_log
-                status[r, s] = lifetime(learner, r, integrator, alpha0[s], k0[s], interp, p, n_steps,
+                status[r, s] = lifetime(learner, r, integrator, alpha0[s], k0[s], interp, p, p_loaded, n_steps,
                                         first_status[s], first_d[s], memory, memos, 0, out[r, s], log, s, env)
 
 
@@ -584,8 +590,8 @@ def lifetime_batch(learner, integrator, alpha0, k0, first_status, first_d, inter
     n_memos = env_memos(env)
     rows = memo_rows(cache_rows, n_pairs, interp, None if n_memos == 1 else env_memo_episodes(env))
     ps, prow = per_start(p, alpha0.shape[0], prow)
-    args = (tasks, n_task_starts, learner, int(integrator), alpha0, k0, first_status, first_d, interp, ps, prow,
-            int(n_steps), rows, capacity(rows), status, out, env, n_memos,
+    args = (tasks, n_task_starts, learner, int(integrator), alpha0, k0, first_status, first_d, interp, ps,
+            loaded_rows(ps, env), prow, int(n_steps), rows, capacity(rows), status, out, env, n_memos,
             np.empty((0, 0, 0, N_LOG)) if logs is None else logs)
     kernel = (compiled_for(_lifetime_batch, args, parallel=True) if is_user_rule(learner)
               else _lifetime_batch_paper)
@@ -603,7 +609,7 @@ def run_lifetime_kernel(learner, integrator, alpha0, k0, interp, p, n_steps, out
     """
     env = fixed_world(int(interp[I_MAX_EPISODES])) if env is None else env
     memos = new_memos(env_memos(env), 0, N_MEMO_VALUES, capacity(0))
-    args = (learner, 0, int(integrator), float(alpha0), float(k0), interp, p, int(n_steps), -1, 0.0,
-            np.zeros((1, MEMORY_SLOTS)), memos, 0, out, log, int(start), env)
+    args = (learner, 0, int(integrator), float(alpha0), float(k0), interp, p, loaded_rows(p, env), int(n_steps),
+            -1, 0.0, np.zeros((1, MEMORY_SLOTS)), memos, 0, out, log, int(start), env)
     kernel = compiled_for(lifetime.py_func, args) if is_user_rule(learner) else lifetime
     return kernel(*args)
