@@ -106,6 +106,24 @@ def _step(x, y, vx, vy, stance, foot_x, leg, l0, g, dt, w, y_td, foot_dx):
     return x, y, vx, vy, stance, foot_x, leg, False, touched
 
 
+@nb.njit(cache=True, inline="always")
+def write_record(out, x, y, vx, vy, duration, steps, touchdowns, stance, foot_x, path):
+    """Fill an episode's record ``out`` (slots ``O_*`` of :mod:`~slipadapt.kernels.layout`): the end state
+    (m, m/s), the time at the end (s), the steps and touchdowns, whether it ended in stance, the last foot's
+    x (m) and the path length (m, NaN where not tracked). Every episode kernel writes its record here."""
+    out[O_DISTANCE] = x
+    out[O_DURATION] = duration
+    out[O_STEPS] = steps
+    out[O_STANCE_PHASES] = touchdowns
+    out[O_X] = x
+    out[O_Y] = y
+    out[O_VX] = vx
+    out[O_VY] = vy
+    out[O_STANCE] = 1.0 if stance else 0.0
+    out[O_FOOT_X] = foot_x
+    out[O_PATH] = path
+
+
 @nb.njit(cache=True)
 def euler_episode(alpha_deg, stiffness, p, n_steps, out):
     """Run one Euler episode from the apex start in ``p``; write a record into ``out``.
@@ -134,17 +152,7 @@ def euler_episode(alpha_deg, stiffness, p, n_steps, out):
             break
         if touched:
             touchdowns += 1
-    out[O_DISTANCE] = x
-    out[O_DURATION] = steps * dt
-    out[O_STEPS] = steps
-    out[O_STANCE_PHASES] = touchdowns
-    out[O_X] = x
-    out[O_Y] = y
-    out[O_VX] = vx
-    out[O_VY] = vy
-    out[O_STANCE] = 1.0 if stance else 0.0
-    out[O_FOOT_X] = foot_x
-    out[O_PATH] = path
+    write_record(out, x, y, vx, vy, steps * dt, steps, touchdowns, stance, foot_x, path)
     return status
 
 

@@ -42,20 +42,9 @@ import numba as nb
 import numpy as np
 
 from ..model.status import PHASE_FLIGHT, PHASE_STANCE, EpisodeEnd
-from .euler import BATCH_CHUNK
+from .euler import BATCH_CHUNK, write_record
 from .layout import (
     N_TRAJ,
-    O_DISTANCE,
-    O_DURATION,
-    O_FOOT_X,
-    O_PATH,
-    O_STANCE,
-    O_STANCE_PHASES,
-    O_STEPS,
-    O_VX,
-    O_VY,
-    O_X,
-    O_Y,
     P_DT,
     P_DURATION,
     P_GRAVITY,
@@ -569,17 +558,7 @@ def _exact_kernel(alpha_deg, stiffness, p, out, record, traj, ev):
         _row(traj, n_rows, t, s[0], s[1], s[2], s[3],
              PHASE_STANCE if stance else PHASE_FLIGHT)
         n_rows += 1
-    out[O_DISTANCE] = s[0]
-    out[O_DURATION] = t
-    out[O_STEPS] = steps
-    out[O_STANCE_PHASES] = touchdowns
-    out[O_X] = s[0]
-    out[O_Y] = s[1]
-    out[O_VX] = s[2]
-    out[O_VY] = s[3]
-    out[O_STANCE] = 1.0 if stance else 0.0
-    out[O_FOOT_X] = foot_x
-    out[O_PATH] = np.nan
+    write_record(out, s[0], s[1], s[2], s[3], t, steps, touchdowns, stance, foot_x, np.nan)
     return status, n_rows, n_ev
 
 

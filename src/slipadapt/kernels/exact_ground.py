@@ -35,6 +35,7 @@ import numba as nb
 import numpy as np
 
 from ..model.environment import GroundKind
+from .euler import write_record
 from .exact import (
     _EPS,
     _FALL,
@@ -64,17 +65,6 @@ from .layout import (
     G_KIND,
     G_LENGTH,
     G_X,
-    O_DISTANCE,
-    O_DURATION,
-    O_FOOT_X,
-    O_PATH,
-    O_STANCE,
-    O_STANCE_PHASES,
-    O_STEPS,
-    O_VX,
-    O_VY,
-    O_X,
-    O_Y,
     P_DURATION,
     P_GRAVITY,
     P_MASS,
@@ -322,17 +312,7 @@ def exact_ground_record(alpha_deg, stiffness, p, grounds, q, out):
             break
         s[1] += foot_height  # back to y
 
-    out[O_DISTANCE] = s[0]
-    out[O_DURATION] = t
-    out[O_STEPS] = steps
-    out[O_STANCE_PHASES] = touchdowns
-    out[O_X] = s[0]
-    out[O_Y] = s[1]
-    out[O_VX] = s[2]
-    out[O_VY] = s[3]
-    out[O_STANCE] = 1.0 if stance else 0.0
-    out[O_FOOT_X] = foot_x
-    out[O_PATH] = np.nan
+    write_record(out, s[0], s[1], s[2], s[3], t, steps, touchdowns, stance, foot_x, np.nan)
     return status
 
 

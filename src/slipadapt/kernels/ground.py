@@ -31,7 +31,7 @@ import numpy as np
 
 from ..model.environment import GroundKind
 from ..model.status import EpisodeEnd
-from .euler import BATCH_CHUNK, _record, _setup
+from .euler import BATCH_CHUNK, _record, _setup, write_record
 from .flight import clear_steps, coast
 from .layout import (
     G_CELL0,
@@ -41,17 +41,6 @@ from .layout import (
     G_LENGTH,
     G_TOP,
     G_X,
-    O_DISTANCE,
-    O_DURATION,
-    O_FOOT_X,
-    O_PATH,
-    O_STANCE,
-    O_STANCE_PHASES,
-    O_STEPS,
-    O_VX,
-    O_VY,
-    O_X,
-    O_Y,
     P_VX0,
     P_VY0,
     P_X0,
@@ -224,17 +213,7 @@ def ground_episode(alpha_deg, stiffness, p, grounds, q, n_steps, out, track_path
                     break
         if status == _FALL:
             break
-    out[O_DISTANCE] = x
-    out[O_DURATION] = i * dt
-    out[O_STEPS] = i
-    out[O_STANCE_PHASES] = touchdowns
-    out[O_X] = x
-    out[O_Y] = y
-    out[O_VX] = vx
-    out[O_VY] = vy
-    out[O_STANCE] = 1.0 if stance else 0.0
-    out[O_FOOT_X] = foot_x
-    out[O_PATH] = path if track_path else np.nan
+    write_record(out, x, y, vx, vy, i * dt, i, touchdowns, stance, foot_x, path if track_path else np.nan)
     return status
 
 
