@@ -396,3 +396,58 @@ def reference_ground_events(alpha, k, params, height, t_end):
             break
         events.append(("liftoff", t, *s))
     return events
+
+
+def naive_family_lifetime(alpha0, k0, name, values, interp, params):
+    """A lifetime of a built-in family's candidate (issue 14), written from docs/learners.md on
+    :func:`naive_euler_episode`; returns (end, log rows) as :func:`naive_lifetime`.
+
+    direction: keep the directions after ΔD ≥ 0 (or no ΔD), reverse both after ΔD < 0, then step.
+    adaptive: the same, steps ×η+ (capped at 20° and 20,000 N/m) after an improvement that follows an
+    improvement, ×η− after a worsening. fall: after a fall, add the forward (vx ≥ 0 at the end) or
+    backward changes times γ^e, γ^e the running product of γ from 1; stable episodes change nothing.
+    """
+    opt = interp.to_dict()
+    kw = dict(m=params.mass, l0=params.rest_length, g=params.gravity, dt=params.dt, n_steps=params.n_steps,
+              x=params.x0, y=params.y0, vx=params.vx0, vy=params.vy0)
+    alpha, k, previous = alpha0, k0, 0.0
+    dirs = [1.0 if values.get("first_alpha") == "increase" else -1.0,
+            1.0 if values.get("first_stiffness") == "increase" else -1.0]
+    steps = [values.get("step_alpha"), values.get("step_stiffness")]
+    last_better = False
+    scale = None
+    log = []
+    stable = False
+    for i in range(interp.max_episodes):
+        ep = naive_euler_episode(alpha, k, **kw)
+        distance = naive_distance(ep, opt["distance"], params.vx0)
+        stable = not ep.fell
+        has_delta = not (i == 0 and opt["first_delta"] == "skip")
+        delta = distance - previous if has_delta else float("nan")
+        log.append((alpha, k, distance, delta, 1.0 if stable else 0.0))
+        if stable and opt["success"] == "first_stable":
+            return "success", log
+        if i == interp.max_episodes - 1:
+            break
+        previous = distance
+        if name == "fall":
+            scale = 1.0 if scale is None else scale * values["gamma"]
+            if not stable:
+                side = "forward" if ep.vx >= 0.0 else "backward"
+                alpha = alpha + scale * values[f"{side}_alpha"]
+                k = k + scale * values[f"{side}_stiffness"]
+        else:
+            if delta < 0.0:
+                dirs = [-dirs[0], -dirs[1]]
+                if name == "adaptive":
+                    steps = [steps[0] * values["eta_minus"], steps[1] * values["eta_minus"]]
+                    last_better = False
+            elif name == "adaptive":
+                if last_better:
+                    steps = [min(steps[0] * values["eta_plus"], 20.0), min(steps[1] * values["eta_plus"], 20000.0)]
+                last_better = True
+            alpha = alpha + dirs[0] * steps[0]
+            k = k + dirs[1] * steps[1]
+        if not (interp.alpha_min <= alpha <= interp.alpha_max) or not (0.0 < k < math.inf):
+            return "unsuitable", log
+    return ("success" if stable and opt["success"] == "final_stable" else "exhausted"), log

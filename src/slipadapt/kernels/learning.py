@@ -87,6 +87,7 @@ from .layout import (
     O_PATH,
     O_STANCE_PHASES,
     O_STEPS,
+    O_VX,
     P_MASS,
     P_VX0,
     R_DECREASE_FIXED,
@@ -95,7 +96,8 @@ from .layout import (
     R_R4,
     R_R5,
 )
-from .memo import N_MEMO_VALUES, capacity, clear, new_memos, recall_episode, store_episode
+from .families import M_FALL_VX, family_update
+from .memo import N_MEMO_VALUES, capacity, clear, new_memos, recall_sensed, store_sensed
 from .sensing import sensed
 from .starts import per_start
 
@@ -176,21 +178,21 @@ def simulate_on(integrator, alpha, k, p, grounds, q, n_steps, rec, track_path):
 
 @_jit_inline
 def memo_episode(integrator, alpha, k, interp, p, grounds, q, n_steps, rec, memos, j):
-    """(status, D) of the episode at (α, k) over ground ``q``, from memo ``j`` if it holds it, else
-    simulated and stored.
+    """(status, D, vx at the end) of the episode at (α, k) over ground ``q``, from memo ``j`` if it
+    holds it, else simulated and stored.
 
     An episode is a pure function of (α, k) for fixed ``p``, ground and
     integrator, so a memo hit is bit for bit what a new run would give; the
     caller gives each combination of ground and mass its own memo ``j``.
     """
-    status, distance, _ = recall_episode(memos, j, alpha, k)
+    status, distance, vx = recall_sensed(memos, j, alpha, k)
     if status >= 0:
-        return status, distance
+        return status, distance, vx
     status = simulate_on(integrator, alpha, k, p, grounds, q, n_steps, rec,
                          int(interp[I_DISTANCE]) == Distance.PATH_LENGTH)
     distance = episode_distance(status, rec, interp, p)
-    store_episode(memos, j, alpha, k, status, distance, rec[O_STEPS])
-    return status, distance
+    store_sensed(memos, j, alpha, k, status, distance, rec[O_STEPS], rec[O_VX])
+    return status, distance, rec[O_VX]
 
 
 @_jit_inline
@@ -321,6 +323,19 @@ def after_episode_user(e, alpha, k, d_prev, status, distance, update, memory, in
 
 
 @_jit_inline
+def after_episode_family(e, alpha, k, d_prev, status, distance, theta, code, r, memory, j, interp, log):
+    """The learning step of candidate ``r`` of a built-in family (:mod:`~slipadapt.kernels.families`)
+    after episode ``e``: as :func:`after_episode_user`, with :func:`~slipadapt.kernels.families.family_update`
+    giving the next parameters from the lifetime's memory row ``j``."""
+    delta = distance - d_prev if has_delta(e, interp) else np.nan
+    code_end = close_episode(e, alpha, k, status, distance, delta, interp, log)
+    if code_end != CONTINUE:
+        return code_end, alpha, k, distance
+    alpha, k = family_update(code, theta, r, alpha, k, delta, status == _TIME, memory, j)
+    return checked(alpha, k, interp), alpha, k, distance
+
+
+@_jit_inline
 def rule_at(rules, r):
     """Rule set ``r`` of a (n, N_RULE) rule array as a tuple in the same layout (no array view)."""
     return (rules[r, R_DIRECTION], rules[r, R_INCREASE_FIXED], rules[r, R_DECREASE_FIXED], rules[r, R_R4],
@@ -344,6 +359,14 @@ def _learning_step(learner, r, e, alpha, k, d_prev, status, distance, interp, me
         def user(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, j, log):
             return after_episode_user(e, alpha, k, d_prev, status, distance, learner, memory[j], interp, log)
         return user
+
+    if isinstance(learner, types.BaseTuple) and len(learner) == 2:
+        # a built-in family: (theta, code), one candidate per row of theta
+        def family(learner, r, e, alpha, k, d_prev, status, distance, interp, memory, j, log):
+            theta, code = learner
+            return after_episode_family(e, alpha, k, d_prev, status, distance, theta, code, r, memory, j, interp,
+                                        log)
+        return family
 
     if isinstance(learner, types.BaseTuple) and len(learner) == 5:
         # rule pairs with a reading each (calibration): row r of the fifth item is pair r's interpretation
@@ -369,12 +392,28 @@ def reset_memory(learner, memory, j):
 
 @overload(reset_memory, jit_options={"cache": True})
 def _reset_memory(learner, memory, j):
-    if isinstance(learner, types.FunctionType):
+    if isinstance(learner, types.FunctionType) or (isinstance(learner, types.BaseTuple) and len(learner) == 2):
         def user(learner, memory, j):
             for m in range(memory.shape[1]):
                 memory[j, m] = 0.0
         return user
     return lambda learner, memory, j: None
+
+
+def note_senses(learner, memory, j, vx):
+    """Give a built-in family the horizontal velocity (m/s) at the end of the episode just run, in slot
+    :data:`~slipadapt.kernels.families.M_FALL_VX` of memory row ``j`` (compiled code only; nothing to do
+    for other learners)."""
+    raise NotImplementedError("note_senses runs in compiled code only")
+
+
+@overload(note_senses, jit_options={"cache": True})
+def _note_senses(learner, memory, j, vx):
+    if isinstance(learner, types.BaseTuple) and len(learner) == 2:
+        def family(learner, memory, j, vx):
+            memory[j, M_FALL_VX] = vx
+        return family
+    return lambda learner, memory, j, vx: None
 
 
 def rule_pairs(learner):
@@ -458,10 +497,12 @@ def lifetime(learner, r, integrator, alpha0, k0, interp, p, p_loaded, n_steps, f
         if e == 0 and first_status >= 0:
             status = first_status
             distance = first_d
+            vx = np.nan
         else:
             pe = p_loaded if e >= load_from else p
-            status, distance = memo_episode(integrator, alpha, k * decay[e], interp, pe, grounds, ground_of[e],
-                                            n_steps, rec, memos, j + memo_of[e])
+            status, distance, vx = memo_episode(integrator, alpha, k * decay[e], interp, pe, grounds,
+                                                ground_of[e], n_steps, rec, memos, j + memo_of[e])
+        note_senses(learner, memory, j, vx)
         seen = sensed(distance, interp, s, e)
         if status == _TIME and interp[I_HOLD_STABLE] != 0.0:
             # a stable episode with hold_stable: logged and seen, but no learning step; α and k stay

@@ -102,10 +102,11 @@ def clear(memos, j):
     count[j] = 0
 
 
-M_STATUS, M_DISTANCE, M_STEPS = range(3)
+M_STATUS, M_DISTANCE, M_STEPS, M_FALL_VX = range(4)
 """Values of an episode memo: what the learning step needs of an episode (its :class:`EpisodeEnd`
-status and D, m) and its integration steps (for the work counts)."""
-N_MEMO_VALUES = 3
+status and D, m), its integration steps (for the work counts) and the horizontal velocity at its end
+(m/s, for learners that sense it; only :func:`store_sensed` writes it)."""
+N_MEMO_VALUES = 4
 
 
 @_jit_inline
@@ -127,3 +128,26 @@ def store_episode(memos, j, alpha, k, status, distance, steps):
         values[j, row, M_STATUS] = status
         values[j, row, M_DISTANCE] = distance
         values[j, row, M_STEPS] = steps
+
+
+@_jit_inline
+def recall_sensed(memos, j, alpha, k):
+    """Memo ``j``'s episode at (α, k) as :func:`store_sensed` stored it: (status, D, vx at the end),
+    or status −1 if it holds none."""
+    table, values, generation, _ = memos
+    row = recall(table, generation, j, alpha, k)
+    if row < 0:
+        return -1, np.nan, np.nan
+    return int(values[j, row, M_STATUS]), values[j, row, M_DISTANCE], values[j, row, M_FALL_VX]
+
+
+@_jit_inline
+def store_sensed(memos, j, alpha, k, status, distance, steps, vx):
+    """:func:`store_episode`, with the horizontal velocity at the episode's end (m/s)."""
+    table, values, generation, count = memos
+    row = store(table, values, generation, count, j, alpha, k)
+    if row >= 0:
+        values[j, row, M_STATUS] = status
+        values[j, row, M_DISTANCE] = distance
+        values[j, row, M_STEPS] = steps
+        values[j, row, M_FALL_VX] = vx

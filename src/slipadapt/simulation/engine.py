@@ -283,7 +283,9 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
                   logs: bool = False, hold_stable: bool = False) -> LifetimeOutcomes:
     """Run the lifetimes of every rule pair of ``learner`` from every start of ``first`` (§2.2).
 
-    ``learner`` is a :class:`RulePairs` or a :class:`~slipadapt.simulation.userrule.UserRule`.
+    ``learner`` is a :class:`RulePairs`, a :class:`~slipadapt.simulation.families.FamilyLearner`
+    (a family that senses the fall runs on the scalar engine) or a
+    :class:`~slipadapt.simulation.userrule.UserRule`.
     The integrator, the model constants and the start states are those of
     ``first``. ``engine`` is one of :data:`ENGINES`; all give the same
     results. ``cache_rows`` bounds each start's episode memo, which cannot
@@ -300,6 +302,7 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
     of applying its rule (:meth:`~slipadapt.model.interpretation.Interpretation.as_array`;
     the scalar engine).
     """
+    from .families import FamilyLearner
     from .userrule import UserRule, run_guarded
 
     if engine not in ENGINES:
@@ -310,8 +313,13 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
     elif isinstance(learner, RulePairs):
         learner.check_readings(interpretation)
         kernel_learner, n_pairs = learner.kernel_form(), learner.n_pairs
+    elif isinstance(learner, FamilyLearner):
+        kernel_learner, n_pairs = learner.kernel_form(), learner.n_pairs
     else:
-        raise TypeError(f"a learner is RulePairs or UserRule, not {type(learner).__name__}")
+        raise TypeError(f"a learner is RulePairs, FamilyLearner or UserRule, not {type(learner).__name__}")
+    # a family that senses the fall reads each episode's end velocity, which the scalar engine reports
+    # for the episodes it runs: it runs every first episode itself too (once per start, through the memo)
+    senses = isinstance(learner, FamilyLearner) and learner.senses_fall
     n_starts = first.alpha0.size
     status = np.empty((n_pairs, n_starts), np.int64)
     out = np.empty((n_pairs, n_starts, N_LIFE))
@@ -322,7 +330,7 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
     environment = first.params.environment
     env = kernel_env(first.params, interpretation.max_episodes)
     lanes = (engine == "lanes" and interpretation.distance is not Distance.PATH_LENGTH
-             and environment.is_default and not logs and not hold_stable)
+             and environment.is_default and not logs and not hold_stable and not senses)
     log = np.full((n_pairs, n_starts, interpretation.max_episodes, N_LOG), np.nan) if logs else None
     stats = {}
 
@@ -335,8 +343,9 @@ def run_lifetimes(learner, first: FirstEpisodes, interpretation: Interpretation,
             stats = exact_lanes_batch(kernel_learner, first.alpha0, first.stiffness0, first.status, first_d, interp,
                                       p, status, out, cache_rows=cache_rows, prow=prow)
         else:
+            first_status = np.full_like(first.status, -1) if senses else first.status
             lifetime_batch(kernel_learner, INTEGRATORS[first.integrator].code, first.alpha0, first.stiffness0,
-                           first.status, first_d, interp, p, first.params.n_steps, status, out,
+                           first_status, first_d, interp, p, first.params.n_steps, status, out,
                            cache_rows=cache_rows, prow=prow, env=env, logs=log)
 
     if isinstance(learner, UserRule):

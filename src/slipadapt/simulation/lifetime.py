@@ -52,7 +52,7 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
                  interpretation: Interpretation | None = None,
                  params: SLIPParams | None = None, integrator: str = DEFAULT_INTEGRATOR,
                  rule: UserRule | None = None, sensing: Sensing | None = None, start: int = 0,
-                 hold_stable: bool = False) -> LifetimeResult:
+                 hold_stable: bool = False, family=None) -> LifetimeResult:
     """Run one lifetime from (α in degrees, k in N/m), adapting α and/or k (§2.2, §3.2–3.4).
 
     The learner is the paper's ``angle_rule`` and/or ``stiffness_rule``, or a
@@ -62,7 +62,10 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
     number ``start`` of a batch (:mod:`slipadapt.kernels.sensing`); the log
     then holds the D it saw. ``hold_stable``: after a stable episode that does
     not end the lifetime (``success = final_stable``), the learner keeps α and
-    k instead of applying its rule, until the next fall.
+    k instead of applying its rule, until the next fall. ``family`` is a
+    candidate of a built-in family instead (a one-row
+    :class:`~slipadapt.simulation.families.FamilyLearner` or
+    :class:`~slipadapt.simulation.engine.RulePairs`, :func:`~slipadapt.simulation.families.learner_for`).
     """
     alpha_deg = check_alpha(alpha_deg)
     stiffness = check_stiffness(stiffness)
@@ -70,6 +73,8 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
     if isinstance(start, bool) or not isinstance(start, (int, np.integer)) or not 0 <= start < 2**53:
         raise InputError(f"start must be a whole number from 0 to 2**53 - 1, got {str(start)[:40]}")
     angle_rule, stiffness_rule = check_learner(angle_rule, stiffness_rule, rule)
+    if family is not None and (rule is not None or angle_rule is not None or stiffness_rule is not None):
+        raise InputError("give one learner: rule sets, a rule file or a family's candidate")
     interp = Interpretation() if interpretation is None else interpretation
     if not interp.alpha_min <= alpha_deg <= interp.alpha_max:
         raise InputError(f"start angle {alpha_deg}° lies outside the learning range "
@@ -77,14 +82,20 @@ def run_lifetime(alpha_deg: float, stiffness: float, angle_rule: RuleSet | str |
     params = SLIPParams() if params is None else params
     check_reading(interp, integrator)
     env = kernel_env(params, interp.max_episodes)
-    learner = rule.dispatcher if rule is not None else RulePairs.of(angle_rule, stiffness_rule).kernel_form()
+    if family is not None:
+        interp_row = family.readings[0] if isinstance(family, RulePairs) and family.readings else interp
+        learner = family.kernel_form()
+    elif rule is not None:
+        learner, interp_row = rule.dispatcher, interp
+    else:
+        learner, interp_row = RulePairs.of(angle_rule, stiffness_rule).kernel_form(), interp
     out = np.full(N_LIFE, np.nan)
     log = np.full((interp.max_episodes, N_LOG), np.nan)
     end = []
 
     def run():
         end.append(run_lifetime_kernel(learner, INTEGRATORS[integrator].code, alpha_deg, stiffness,
-                                       interp.as_array(0.0 if sensing is None else sensing.sigma,
+                                       interp_row.as_array(0.0 if sensing is None else sensing.sigma,
                                                        0 if sensing is None else sensing.seed, hold_stable),
                                        params.as_array(), params.n_steps, out, log, start, env))
 
