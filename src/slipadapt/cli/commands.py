@@ -14,10 +14,11 @@ import click
 
 from ..errors import InputError, SlipadaptError, quote
 from ..experiments.distributed import check_scheduler_address
-from ..model import limits
+from ..model import limits, presets
 from ..model.conditions import CONDITIONS, DEFAULT_READINGS
 from ..model.interpretation import DEFAULT
 from ..model.rules import all_rule_sets
+from ..model.startset import StartSet
 from .options import (
     Choice,
     Location,
@@ -174,22 +175,64 @@ def lifetime(alpha, stiffness, integrator, as_json, **kw):
     emit(as_json, summary, "\n".join(lines))
 
 
+def _preset(ctx, param, value):
+    if value is None:
+        return None
+    try:
+        presets.preset(value)
+    except InputError as e:
+        raise click.BadParameter(str(e), ctx, param) from None
+    return value
+
+
+def _starts(ctx, param, value):
+    try:
+        return StartSet.parse(value)
+    except InputError as e:
+        raise click.BadParameter(str(e), ctx, param) from None
+
+
 @cli.command()
 @rules_options
+@click.option("--preset", default=None, callback=_preset,
+              help=f"A learner shipped with the package: {', '.join(presets.PRESETS)} (docs/learners.md).")
+@click.option("--starts", default="grid", show_default=True, callback=_starts,
+              help="The starts: grid (the paper's 40 × 40), midpoints (the 39 × 39 midpoints of its cells) or "
+                   "random:N:SEED (N uniform starts over the grid's rectangle).")
 @integrator_option
 @study_options
 @click.option("--out", type=Location(file_okay=False, path_type=Path),
-              help="Directory for the map of successful starts (PNG).")
+              help="Directory for the map of successful starts (PNG; grid starts only).")
 @json_option
-def success(integrator, out, as_json, **kw):
-    """Success rate of one rule set, an angle/stiffness pair or a rule file over the grid (§2.2)."""
+def success(integrator, out, as_json, preset, starts, **kw):
+    """Success rate of one rule set, an angle/stiffness pair, a rule file or a preset over a set of starts (§2.2)."""
     from ..study import jobs
 
     grid, interp, params = study_from(kw)
+    starts = StartSet(starts.kind, starts.n, starts.seed, grid)
     _plan_lifetimes(grid, params, interp, pairs=1, in_flight=1, kept=1)
+    if preset is not None and any(kw.get(k) is not None for k in ("angle_rule", "stiffness_rule", "rule_file")):
+        raise InputError("give --preset, --angle-rule/--stiffness-rule or --rule-file, not two of them")
+    if starts.kind != "grid":
+        if out is not None:
+            raise InputError("--out draws the map of the grid's starts; use it with --starts grid")
+        limits.check_first_episodes(starts.size, params.n_steps)
+        limits.check_lifetimes(starts.size, interp.max_episodes, params.n_steps, starts.size, starts.size)
     angle_rule, stiffness_rule, rule = learner_from(kw)
-    smap, seconds = jobs.success(angle_rule, stiffness_rule, grid, interp, params, integrator, rule, out)
-    summary = smap.summary()
+    if preset is None and rule is None and angle_rule is None and stiffness_rule is None:
+        raise InputError("give an angle rule set, a stiffness rule set, both, a rule file or --preset")
+    if starts.kind != "grid":
+        summary, seconds = jobs.success_on(angle_rule, stiffness_rule, starts, interp, params, integrator, rule,
+                                           preset)
+        names = (f"preset {preset}" if preset else rule.name if rule else
+                 " + ".join(f"[{r}]" for r in (angle_rule, stiffness_rule) if r))
+        emit(as_json, dict(summary, seconds=seconds, learner=names),
+             f"{names} ({integrator}, {starts.label}): {summary['successes']} of {starts.size} starts succeed = "
+             f"{summary['success_rate']:.2f}% ({summary['unsuitable']} unsuitable, {summary['exhausted']} "
+             f"exhausted) in {seconds:.2f} s")
+        return
+    smap, seconds = jobs.success(angle_rule, stiffness_rule, grid, interp, params, integrator, rule, out, preset)
+    summary = dict(smap.summary(), **starts.to_dict())
     names = smap.rule or " + ".join(f"[{r}]" for r in (smap.angle_rule, smap.stiffness_rule) if r)
     emit(as_json, dict(summary, seconds=seconds),
          f"{names} ({smap.integrator}): {smap.successes} of {smap.grid.size} starts succeed = "
@@ -535,5 +578,56 @@ def combined(out, sample, seed, chunk_pairs, workers, scheduler, integrator, as_
              f"{grid.size} starts; {result.seconds:.1f} s in this run", "best pairs:"]
     lines += [f"  {n + 1:>2}. [{r['angle_rule']}] + [{r['stiffness_rule']}]  {r['success_rate']:6.2f}%"
               for n, r in enumerate(summary["results"][:10])]
+    lines.append(f"wrote {out}")
+    emit(as_json, summary, "\n".join(lines))
+
+
+def _family(ctx, param, value):
+    from ..model.families import family
+
+    try:
+        family(value)
+    except InputError as e:
+        raise click.BadParameter(str(e), ctx, param) from None
+    return value
+
+
+@cli.command()
+@click.option("--family", "family_name", required=True, callback=_family,
+              help="The rule family to optimise: paper | direction | adaptive | fall (docs/learners.md).")
+@click.option("--method", required=True, type=Choice(["random", "ga", "cmaes", "tpe"]),
+              help="random (Optuna's random sampler, the control), ga (DEAP), cmaes (cma), tpe (Optuna).")
+@click.option("--budget", type=Number(limits.Range("--budget", 1, 10**6, "", "candidates to evaluate",
+                                                   integer=True)), required=True,
+              help="Candidates to evaluate in all; a larger budget extends a finished run.")
+@click.option("--seed", type=Number(limits.SEED), default=0, show_default=True, help=f"Seed, {limits.SEED}.")
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
+              help="Run directory: trials.db (an Optuna study in SQLite) and optimize.json; resumed if it "
+                   "holds a run with the same settings.")
+@click.option("--workers", type=Number(limits.WORKERS), default=None,
+              help=f"Score each batch on a local Dask cluster of N worker processes, {limits.WORKERS}.")
+@click.option("--scheduler", default=None, callback=_scheduler,
+              help="Score each batch on an existing Dask cluster at tcp://HOST:PORT.")
+@integrator_option
+@study_options
+@json_option
+def optimize(family_name, method, budget, seed, out, workers, scheduler, integrator, as_json, **kw):
+    """Optimise a rule family's parameters on the grid's starts (§4: "Genetic Algorithms could be used")."""
+    from ..experiments.optimize import Settings
+    from ..model.startset import StartSet
+    from ..study import jobs
+
+    grid, interp, params = study_from(kw)
+    _plan_lifetimes(grid, params, interp, pairs=32, in_flight=32, kept=1)
+    if workers is not None and scheduler is not None:
+        raise InputError("give --workers or --scheduler, not both")
+    settings = Settings(family_name, method, seed, integrator, interp, params, StartSet("grid", grid=grid))
+    result = jobs.optimize(settings, budget, out, workers, scheduler, progress=True)
+    summary = result.summary()
+    best = summary["best"]
+    lines = [f"{family_name}/{method} seed {seed} ({settings.integrator}): {len(result.candidates)} candidates, "
+             f"{result.evaluated} evaluated in this run in {result.seconds:.1f} s",
+             f"best: {best['training_rate']:.2f}% on the {grid.size} training starts (candidate {best['index']})"]
+    lines += [f"  {k} = {v:.6g}" if isinstance(v, float) else f"  {k} = {v}" for k, v in best["candidate"].items()]
     lines.append(f"wrote {out}")
     emit(as_json, summary, "\n".join(lines))

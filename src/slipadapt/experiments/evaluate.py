@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..model.integrators import DEFAULT_INTEGRATOR
 from ..model.interpretation import Interpretation
 from ..model.params import SLIPParams
@@ -69,3 +70,21 @@ def score(name: str, candidates: list[dict], starts: StartSet, interpretation: I
 def score_part(chunk, name, candidates, starts, interpretation, params, integrator, parts) -> Scores:
     """:func:`score` on share ``chunk`` of ``parts`` (a Dask task body)."""
     return score(name, candidates, starts, interpretation, params, integrator, int(chunk), int(parts))
+
+
+def success_on(learner, starts: StartSet, interpretation: Interpretation | None = None,
+               params: SLIPParams | None = None, integrator: str = DEFAULT_INTEGRATOR) -> dict:
+    """Outcome counts of one learner (any learner :func:`~slipadapt.simulation.engine.run_lifetimes` takes,
+    its first row) from every start of ``starts``: successes, success rate (%), unsuitable, exhausted."""
+    interp = Interpretation() if interpretation is None else interpretation
+    params = SLIPParams() if params is None else params
+    alpha0, _ = starts.pairs()
+    if alpha0.size and (alpha0.min() < interp.alpha_min or alpha0.max() > interp.alpha_max):
+        raise InputError(f"start angles must lie inside the learning range [{interp.alpha_min}, "
+                         f"{interp.alpha_max}]°")
+    out = run_lifetimes(learner, first_episodes(starts, params, integrator), interp)
+    end = out.end[0]
+    n = int((end == int(LifetimeEnd.SUCCESS)).sum())
+    return {**starts.to_dict(), "successes": n, "success_rate": 100.0 * n / starts.size,
+            "unsuitable": int((end == int(LifetimeEnd.UNSUITABLE)).sum()),
+            "exhausted": int((end == int(LifetimeEnd.EXHAUSTED)).sum()), "integrator": integrator}

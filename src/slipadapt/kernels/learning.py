@@ -52,6 +52,7 @@ from ..model.status import EpisodeEnd, LifetimeEnd
 from .euler import euler_episode
 from .exact import exact_record
 from .exact_ground import exact_ground_record
+from .families import M_FALL_VX, family_update
 from .ground import ground_episode
 from .layout import (
     E_ALPHA,
@@ -96,7 +97,6 @@ from .layout import (
     R_R4,
     R_R5,
 )
-from .families import M_FALL_VX, family_update
 from .memo import N_MEMO_VALUES, capacity, clear, new_memos, recall_sensed, store_sensed
 from .sensing import sensed
 from .starts import per_start

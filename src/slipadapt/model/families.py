@@ -152,7 +152,7 @@ _STEPS = (
 FAMILIES: dict[str, Family] = {f.name: f for f in (
     Family("paper", "the sign and size of ΔD",
            "the paper's rule sets R1–R5 for angle and stiffness together (§2.2), R4 and R5 continuous; the "
-           "amounts are in the interpretation's units (degrees, ×10^4 N/m)",
+           "amounts are in the interpretation's units (its angle unit; ×10^4 N/m by default)",
            _rules("angle", "angle") + _rules("stiffness", "stiffness") + (
                Parameter("joint_update", "choice", "how both rule sets act after one episode "
                          "(docs/interpretation.md)", choices=("simultaneous", "alternating")),

@@ -72,12 +72,13 @@ def baseline(grid: Grid, params: SLIPParams, integrator: str = DEFAULT_INTEGRATO
 
 def success(angle_rule: RuleSet | None, stiffness_rule: RuleSet | None, grid: Grid, interpretation: Interpretation,
             params: SLIPParams, integrator: str = DEFAULT_INTEGRATOR, rule: UserRule | None = None,
-            out: Path | None = None) -> tuple[SuccessMap, float]:
+            out: Path | None = None, preset: str | None = None) -> tuple[SuccessMap, float]:
     """One learner's success map over the grid and the seconds its lifetimes took; with ``out``, its map
     as a figure in the style of Figs. 4B/6B/7."""
     first = FirstEpisodes.run(grid, params, integrator)
     t0 = time.perf_counter()
-    smap = success_map(angle_rule, stiffness_rule, grid, interpretation, params, first, integrator, rule)
+    smap = success_map(angle_rule, stiffness_rule, grid, interpretation, params, first, integrator, rule,
+                       preset=preset)
     seconds = time.perf_counter() - t0
     if out is not None:
         from .figures import plot_learning_map
@@ -85,6 +86,59 @@ def success(angle_rule: RuleSet | None, stiffness_rule: RuleSet | None, grid: Gr
         with locked(out):
             _save(plot_learning_map(smap, first.baseline().distance), Path(out) / "success_map.png")
     return smap, seconds
+
+
+def success_on(angle_rule: RuleSet | None, stiffness_rule: RuleSet | None, starts, interpretation: Interpretation,
+               params: SLIPParams, integrator: str = DEFAULT_INTEGRATOR, rule: UserRule | None = None,
+               preset: str | None = None) -> tuple[dict, float]:
+    """One learner's outcomes from every start of ``starts`` (:class:`~slipadapt.model.startset.StartSet`),
+    and the seconds they took."""
+    from ..experiments.evaluate import success_on as outcomes
+    from ..model.presets import preset as preset_values
+    from ..simulation.engine import RulePairs
+    from ..simulation.families import learner_for
+
+    if preset is not None:
+        name, values = preset_values(preset)
+        learner = learner_for(name, [values], interpretation)
+    else:
+        learner = rule if rule is not None else RulePairs.of(angle_rule, stiffness_rule)
+    t0 = time.perf_counter()
+    summary = outcomes(learner, starts, interpretation, params, integrator)
+    return summary, time.perf_counter() - t0
+
+
+def optimize(settings, budget: int, out: Path, workers: int | None = None, scheduler: str | None = None,
+             progress: bool = False):
+    """One optimisation run (:func:`~slipadapt.experiments.optimize.optimize`) into ``out``, resumed or
+    extended if ``out`` holds one with the same settings; on ``workers`` local Dask processes or the
+    cluster at ``scheduler``."""
+    from tqdm import tqdm
+
+    from ..errors import InputError
+    from ..experiments.optimize import optimize as run
+
+    if workers is not None and scheduler is not None:
+        raise InputError("give --workers or --scheduler, not both")
+    bar = tqdm(total=budget, desc=f"{settings.family}/{settings.method}", unit="candidate",
+               disable=None if progress else True)
+
+    def tick(done, total, best):
+        bar.n = done
+        bar.set_postfix_str(f"best {best:.2f}%")
+        bar.refresh()
+
+    try:
+        with locked(out):
+            if workers is None and scheduler is None:
+                return run(settings, budget, out, progress=tick)
+            from ..experiments.distributed import DaskExecutor
+
+            with DaskExecutor(scheduler=scheduler, workers=workers) as executor:
+                parts = workers or len(executor.client.scheduler_info().get("workers", {})) or 1
+                return run(settings, budget, out, workers=parts, executor=executor, progress=tick)
+    finally:
+        bar.close()
 
 
 def sweep(parameter: str, out: Path, grid: Grid, interpretation: Interpretation, params: SLIPParams,
