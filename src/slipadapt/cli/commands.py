@@ -471,12 +471,16 @@ def _plan_calibrate(grid, params, integrator: str, full: int) -> None:
 @click.option("--robustness", "with_robustness", is_flag=True,
               help="Also run (or resume) the default robustness study: other integrators, start-state and "
                    "sensing noise over 10 seeds, the default reading (docs/robustness.md).")
+@click.option("--optimize", "with_optimize", is_flag=True,
+              help="Also run (or resume) a short learner campaign: every family × every method, one seed of "
+                   "60 candidates, judged on held-out starts (a few minutes; docs/learners.md).")
 @integrator_option
 @study_options
 @json_option
-def reproduce(out, skip_calibrate, with_search, with_robustness, integrator, as_json, **kw):
+def reproduce(out, skip_calibrate, with_search, with_robustness, with_optimize, integrator, as_json, **kw):
     """Reproduce the whole paper and write a report comparing every number (the main job)."""
     from ..model.conditions import READINGS, parse_readings
+    from ..model.grid import Grid
     from ..model.params import SLIPParams
     from ..study.reproduce import reproduce as run
 
@@ -490,8 +494,11 @@ def reproduce(out, skip_calibrate, with_search, with_robustness, integrator, as_
             for reading in parse_readings(DEFAULT_READINGS):
                 _plan_lifetimes(grid, cond.params(), READINGS[reading], 2 * N_RULE_SETS + 50, SWEEP_CHUNK,
                                 2 * N_RULE_SETS)
+    if with_optimize and (params != SLIPParams() or interp != DEFAULT or grid != Grid()):
+        raise InputError("--optimize trains on the paper's grid under the default reading and constants; "
+                         "run `slipadapt learners` for others")
     timings = run(out, interp, params, grid, calibrate=not skip_calibrate, search=with_search, progress=True,
-                  integrator=integrator, robustness=with_robustness)
+                  integrator=integrator, robustness=with_robustness, optimize=with_optimize)
     emit(as_json, {"out": str(out), "seconds": timings, "report": str(out / "report.md")},
          "\n".join([f"  {k:<16} {v:8.1f} s" for k, v in timings.items()]
                    + [f"report: {out / 'report.md'} and {out / 'report.html'}"]))
@@ -629,5 +636,53 @@ def optimize(family_name, method, budget, seed, out, workers, scheduler, integra
              f"{result.evaluated} evaluated in this run in {result.seconds:.1f} s",
              f"best: {best['training_rate']:.2f}% on the {grid.size} training starts (candidate {best['index']})"]
     lines += [f"  {k} = {v:.6g}" if isinstance(v, float) else f"  {k} = {v}" for k, v in best["candidate"].items()]
+    lines.append(f"wrote {out}")
+    emit(as_json, summary, "\n".join(lines))
+
+
+def _names(known):
+    def check(ctx, param, value):
+        if value is None:
+            return None
+        names = [v.strip() for v in value.split(",") if v.strip()]
+        bad = [n for n in names if n not in known]
+        if bad or not names:
+            raise click.BadParameter(f"must be a comma-separated list of {', '.join(known)}, got "
+                                     f"{limits.shown(value)}", ctx, param)
+        return names
+    return check
+
+
+@cli.command()
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
+              help="Campaign directory (resumed where it stopped).")
+@click.option("--families", default=None, callback=_names(("paper", "direction", "adaptive", "fall")),
+              help="Families to optimise, comma-separated [default: all four].")
+@click.option("--methods", default=None, callback=_names(("random", "ga", "cmaes", "tpe")),
+              help="Methods, comma-separated [default: all four].")
+@click.option("--seeds", type=Number(limits.Range("--seeds", 1, 100, "", "runs of each family and method",
+                                                  integer=True)), default=5, show_default=True,
+              help="Seeds (runs) of each family and method.")
+@click.option("--budget", type=Number(limits.Range("--budget", 1, 10**6, "", "candidates per run", integer=True)),
+              default=200, show_default=True, help="Candidates each run evaluates.")
+@click.option("--workers", type=Number(limits.WORKERS), default=None,
+              help=f"Score each batch on a local Dask cluster of N worker processes, {limits.WORKERS}.")
+@json_option
+def learners(out, families, methods, seeds, budget, workers, as_json):
+    """Optimise every family with every method and judge the best on held-out starts (issue 14)."""
+    from ..study import jobs
+
+    summary = jobs.learners(out, families, methods, seeds, budget, workers, progress=True)
+    lines = [f"{'family':<10} {'method':<7} {'training':>9} {'held out Euler':>15} {'held out exact':>15}"]
+    lines += [f"{r['family']:<10} {r['method']:<7} {r['training_rate']:>8.2f}% "
+              f"{r['rates']['euler']['held_out']:>14.2f}% {r['rates']['exact']['held_out']:>14.2f}%"
+              for r in summary["rows"]]
+    lines += [f"{p['preset']:<18} {p['rates']['euler']['training']:>8.2f}% "
+              f"{p['rates']['euler']['held_out']:>14.2f}% {p['rates']['exact']['held_out']:>14.2f}%"
+              for p in summary["paper"]]
+    met = summary["goal_met_by"]
+    lines.append(f"goal {summary['goal']:.0f}% held out under both integrators: "
+                 + (f"met by {', '.join(met)}" if met else
+                    f"not met; best {summary['best_held_out_both']:.2f}%"))
     lines.append(f"wrote {out}")
     emit(as_json, summary, "\n".join(lines))

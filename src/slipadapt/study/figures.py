@@ -314,3 +314,47 @@ def plot_recovery(summary: dict, ax=None):
     ax.set_title("Changes in mid-life; numbers: median episodes to recover")
     ax.legend(fontsize="small")
     return ax
+
+
+def plot_convergence(summary: dict, family: str, ax=None):
+    """Best training rate so far against candidates evaluated, for each method of one family of the learner
+    campaign (issue 14): the median over the seeds, with the range of the seeds shaded."""
+    ax = _axes(ax)
+    for n, row in enumerate(r for r in summary["rows"] if r["family"] == family):
+        curves = np.array(row["curves"], dtype=float)
+        x = np.arange(1, curves.shape[1] + 1)
+        ax.plot(x, np.median(curves, axis=0), color=f"C{n}", label=f"{row['method']} ({curves.shape[0]} seeds)")
+        ax.fill_between(x, curves.min(axis=0), curves.max(axis=0), color=f"C{n}", alpha=0.2, linewidth=0)
+    for p in summary.get("paper", []):
+        if p["preset"] == "search-best":
+            ax.axhline(p["rates"]["euler"]["training"], color="0.3", linestyle="--", linewidth=1,
+                       label="best pair of the 640,000-pair search")
+    ax.set_xscale("log")
+    ax.set_xlabel("candidates evaluated")
+    ax.set_ylabel("best training success rate so far (%)")
+    ax.set_title(f"Family {family}: optimisation on the 1600 training starts")
+    ax.legend(fontsize="small", loc="lower right")
+    return ax
+
+
+def plot_held_out(summary: dict, ax=None):
+    """Training against held-out success rate of each learner the campaign reports and of the paper's, under
+    Euler and ``exact`` (issue 14); points below the diagonal lose on starts they never saw."""
+    ax = _axes(ax)
+    rows = [(f"{r['family']}/{r['method']}", r["rates"]) for r in summary["rows"]]
+    rows += [(p["preset"], p["rates"]) for p in summary.get("paper", [])]
+    for marker, integrator in (("o", "euler"), ("^", "exact")):
+        x = [r[integrator]["training"] for _, r in rows]
+        y = [r[integrator]["held_out"] for _, r in rows]
+        ax.scatter(x, y, marker=marker, label=integrator, alpha=0.7)
+    for name, r in rows:
+        ax.annotate(name, (r["euler"]["training"], r["euler"]["held_out"]), fontsize="xx-small",
+                    xytext=(3, -3), textcoords="offset points")
+    lo = min(min(r[i]["training"], r[i]["held_out"]) for _, r in rows for i in ("euler", "exact")) - 2
+    ax.plot([lo, 100], [lo, 100], color="0.6", linewidth=1)
+    ax.axhline(summary.get("goal", 97.0), color="C3", linestyle=":", linewidth=1, label="goal: 97% held out")
+    ax.set_xlabel("training success rate, 1600 grid starts (%)")
+    ax.set_ylabel("held-out success rate, 5521 starts (%)")
+    ax.set_title("Learners judged on starts they never saw")
+    ax.legend(fontsize="small")
+    return ax

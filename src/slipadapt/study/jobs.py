@@ -322,3 +322,52 @@ def environment(out: Path, grid: Grid, interpretation: Interpretation, params: S
         text = "\n".join(environment_section(summary, ENVIRONMENT_FIGURES)) + "\n"
         write_bytes(Path(out) / "environment.md", text.encode())
     return record
+
+
+def learners(out: Path, families=None, methods=None, seeds: int = 5, budget: int = 200, workers: int | None = None,
+             progress: bool = False) -> dict:
+    """:func:`learner_campaign` in a directory of its own, locked while it runs."""
+    with locked(out):
+        return learner_campaign(out, families, methods, seeds, budget, workers, progress)
+
+
+def learner_campaign(out: Path, families=None, methods=None, seeds: int = 5, budget: int = 200,
+                     workers: int | None = None, progress: bool = False) -> dict:
+    """The learner campaign (:func:`~slipadapt.experiments.learners.run_learners`) into ``out`` (which the
+    caller holds locked): every run resumable in ``out/runs``, ``learners.json``, the figures and
+    ``learners.md`` (the report section)."""
+    from tqdm import tqdm
+
+    from ..experiments.learners import run_learners
+    from ..experiments.optimize import METHODS
+    from ..model.families import FAMILIES
+    from ..results.store import write_bytes
+    from .document import to_markdown
+    from .figures import plot_convergence, plot_held_out
+    from .report import LEARNER_FIGURES, learner_blocks
+
+    families = tuple(families or FAMILIES)
+    methods = tuple(methods or METHODS)
+    bar = tqdm(total=len(families) * len(methods) * seeds, desc="learners", unit="run",
+               disable=None if progress else True)
+
+    def tick(label):
+        if not label.startswith("judging"):
+            bar.update(1)
+        bar.set_postfix_str(label)
+
+    try:
+        if workers is None:
+            summary = run_learners(out, families, methods, seeds, budget, progress=tick)
+        else:
+            from ..experiments.distributed import DaskExecutor
+
+            with DaskExecutor(workers=workers) as executor:
+                summary = run_learners(out, families, methods, seeds, budget, workers, executor, progress=tick)
+        _save(plot_held_out(summary), Path(out) / LEARNER_FIGURES["held out"])
+        for fam in families:
+            _save(plot_convergence(summary, fam), Path(out) / LEARNER_FIGURES[fam])
+        write_bytes(Path(out) / "learners.md", to_markdown(learner_blocks(summary)).encode())
+    finally:
+        bar.close()
+    return summary

@@ -27,6 +27,7 @@ from ..results.study_dir import (
     COMBINE_DIR,
     FIG5_DIR,
     FIGURES_DIR,
+    LEARNERS_DIR,
     ROBUSTNESS_DIR,
     SEARCH_DIR,
     SWEEP_DIRS,
@@ -209,6 +210,7 @@ def build_report(out_dir: Path) -> list:
 
     b += _search_section(out, sweeps, base, comb, interp)
     b += _robustness_section(out)
+    b += learners_section(out)
 
     if calibration:
         b += [Heading("Calibration: which reading reproduces the paper?"),
@@ -541,3 +543,68 @@ def environment_section(summary: dict, figures: dict[str, str]) -> list[str]:
     lines += [f"Verdict (copes: keeps ≥ {COPES:.0%} of its flat-ground rate; degrades: {DEGRADES:.0%}–{COPES:.0%}; "
               "fails: less):", ""] + environment_verdict(summary) + [""]
     return lines
+
+
+LEARNER_FIGURES = {"held out": "held_out.png", **{f: f"convergence_{f}.png" for f in
+                                                  ("paper", "direction", "adaptive", "fall")}}
+"""Figures of the learner campaign, in ``learners/``."""
+
+
+def _fmt_values(values: dict) -> str:
+    return ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}" for k, v in values.items())
+
+
+def learner_blocks(summary: dict, prefix: str = "") -> list:
+    """The learner campaign (issue 14) as report blocks: the family × method table, the paper's learners on
+    the same starts, the best learner of each family written out, the verdict on the goal and the figures
+    (``prefix``: where the figures lie, relative to the report)."""
+    held = " + ".join(f"{h['starts']} ({h['n_starts']})" for h in summary["held_out"])
+    b = [Heading("Beyond the paper: better learners, judged on starts they never saw"),
+         Paragraph(f"Each family's parameters optimised on the 1600 training starts by each method, "
+                   f"{summary['seeds']} seeds of {summary['budget']} candidates each; the learner shown for a "
+                   f"family and method is the run with the best training rate (chosen without looking at any "
+                   f"held-out start), then scored on the held-out starts ({held}) under Euler at 1 ms and under "
+                   f"exact. Rates in %."),
+         Table(("family", "method", "training (Euler)", "seeds' training rates", "held out, Euler",
+                "held out, exact", "midpoints / random, Euler"),
+               tuple((r["family"], r["method"], _pct(r["training_rate"]),
+                      " ".join(f"{v:.1f}" for v in r["seed_training_rates"]),
+                      _pct(r["rates"]["euler"]["held_out"]), _pct(r["rates"]["exact"]["held_out"]),
+                      f"{r['rates']['euler']['midpoints']:.2f} / {r['rates']['euler']['random']:.2f}")
+                     for r in summary["rows"])),
+         Paragraph("The paper's learners on the same starts:"),
+         Table(("learner", "training, Euler", "training, exact", "held out, Euler", "held out, exact"),
+               tuple((f"{p['preset']}: {p['source']}", _pct(p["rates"]["euler"]["training"]),
+                      _pct(p["rates"]["exact"]["training"]), _pct(p["rates"]["euler"]["held_out"]),
+                      _pct(p["rates"]["exact"]["held_out"])) for p in summary["paper"])),
+         Paragraph("The best learner of each family (by training rate), in full:")]
+    b.append(Table(("family", "found by", "held out, Euler / exact", "parameters"),
+                   tuple((f, f"{v['method']}, seed {v['seed']}",
+                          f"{v['rates']['euler']['held_out']:.2f} / {v['rates']['exact']['held_out']:.2f}",
+                          _fmt_values(v["candidate"])) for f, v in summary["best"].items())))
+    goal = summary["goal"]
+    met = summary["goal_met_by"]
+    both = {f: min(v["rates"]["euler"]["held_out"], v["rates"]["exact"]["held_out"])
+            for f, v in summary["best"].items()}
+    top = max(both, key=both.get)
+    search = next((p for p in summary["paper"] if p["preset"] == "search-best"), None)
+    verdict = (f"Goal ({goal:.0f}% on the held-out starts under both integrators): "
+               + (f"met by {', '.join(met)}." if met else "not met.")
+               + f" The best is the {top} family's learner, {both[top]:.2f}% under the worse of the two.")
+    if search is not None:
+        verdict += (f" Against it: the paper's best, Table 1's 78.93% (its own grid); the search's best pair, "
+                    f"{search['rates']['euler']['training']:.2f}% on its training starts and "
+                    f"{search['rates']['euler']['held_out']:.2f}% / {search['rates']['exact']['held_out']:.2f}% "
+                    f"held out (Euler / exact).")
+    b.append(Paragraph(verdict))
+    b += [Image(f"{prefix}{name}", caption) for caption, name in LEARNER_FIGURES.items()
+          if caption == "held out" or caption in summary["families"]]
+    return b
+
+
+def learners_section(out: Path) -> list:
+    """The learner campaign, if ``out/learners`` holds one (``reproduce --optimize``)."""
+    path = out / LEARNERS_DIR / "learners.json"
+    if not path.is_file():
+        return []
+    return learner_blocks(read_json(path), f"{LEARNERS_DIR}/")

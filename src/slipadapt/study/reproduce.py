@@ -31,6 +31,7 @@ from ..results.study_dir import (
     CALIBRATE_DIR,
     COMBINE_DIR,
     FIG5_DIR,
+    LEARNERS_DIR,
     ROBUSTNESS_DIR,
     SEARCH_DIR,
     SWEEP_DIRS,
@@ -39,12 +40,15 @@ from ..results.study_dir import (
 from ..simulation.engine import FirstEpisodes
 from .jobs import calibrate_readings
 
+QUICK_CAMPAIGN = {"seeds": 1, "budget": 60}
+"""The short learner campaign of ``reproduce --optimize``: every family × every method, one seed of 60 candidates."""
+
 
 def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
               params: SLIPParams | None = None, grid: Grid | None = None,
               calibrate: bool = True, search: bool = False, progress: bool = False,
               integrator: str = DEFAULT_INTEGRATOR, robustness: bool = False,
-              robustness_seeds: int = 10) -> dict:
+              robustness_seeds: int = 10, optimize: bool = False) -> dict:
     """Run every part of the study into ``out_dir`` and write ``report.md``/``report.html``.
 
     ``robustness`` also runs (or resumes) the default robustness study (every
@@ -58,6 +62,10 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
     2 cores), which the report then includes. ``integrator`` runs the whole
     study under another integrator than the paper's Euler.
 
+    ``optimize`` also runs (or resumes) a short learner campaign
+    (:data:`QUICK_CAMPAIGN`: every family with every method, judged on
+    held-out starts; :mod:`~slipadapt.experiments.learners`) into ``out_dir/learners``.
+
     Returns the seconds each part took (also stored in ``timings.json``).
     """
 
@@ -67,12 +75,12 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
     out_dir = Path(out_dir)
     with locked(out_dir):
         return _reproduce(out_dir, interp, params, grid, calibrate, search, progress, integrator, robustness,
-                          robustness_seeds)
+                          robustness_seeds, optimize)
 
 
 def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: Grid, calibrate: bool,
                search: bool, progress: bool, integrator: str, robustness: bool = False,
-               robustness_seeds: int = 10) -> dict:
+               robustness_seeds: int = 10, optimize: bool = False) -> dict:
     from .report import write_report
 
     timings: dict[str, float] = {}
@@ -117,6 +125,10 @@ def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: 
 
             timed("factorial readings", lambda: factorial_readings(out_dir / CALIBRATE_DIR, params, grid,
                                                                    integrator, progress=progress))
+    if optimize:
+        from .jobs import learner_campaign
+
+        timed("learners", lambda: learner_campaign(out_dir / LEARNERS_DIR, progress=progress, **QUICK_CAMPAIGN))
     write_json(out_dir / TIMINGS, timings)
     timed("report", lambda: write_report(out_dir))
     write_json(out_dir / TIMINGS, timings)
