@@ -96,3 +96,18 @@ def test_the_presets_recorded_rates_reproduce(name, integrator):
         key = "training" if starts.kind == "grid" else starts.kind
         got = success_on(learner, starts, integrator=integrator)["success_rate"]
         assert got == pytest.approx(recorded[key], abs=1e-9), (name, integrator, key)
+
+
+def test_reproduce_optimize_puts_the_campaign_in_the_report(tmp_path, monkeypatch):
+    from slipadapt.model.grid import Grid
+    from slipadapt.study import reproduce as module
+
+    monkeypatch.setattr(module, "QUICK_CAMPAIGN", {"seeds": 1, "budget": 2, "families": ["direction"],
+                                                   "methods": ["random"]})
+    timings = module.reproduce(tmp_path / "study", grid=Grid(n_alpha=6, n_stiffness=6), calibrate=False,
+                               optimize=True)
+    assert "learners" in timings
+    report = (tmp_path / "study" / "report.md").read_text()
+    assert "better learners, judged on starts they never saw" in report
+    assert "| direction | random |" in report
+    assert (tmp_path / "study" / "learners" / "held_out.png").is_file()

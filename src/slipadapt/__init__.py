@@ -27,12 +27,15 @@ _EXPORTS: dict[str, str] = {
     "RuleSet": "model.rules", "all_rule_sets": "model.rules", "rules_array": "model.rules",
     "EpisodeEnd": "model.status", "LifetimeEnd": "model.status", "INTEGRATORS": "model.integrators",
     "Environment": "model.environment", "Ground": "model.environment",
+    "Family": "model.families", "FAMILIES": "model.families", "StartSet": "model.startset",
+    "HELD_OUT": "model.startset", "PRESETS": "model.presets", "preset": "model.presets",
     # simulation
     "run_episode": "simulation.episode", "run_lifetime": "simulation.lifetime",
     "FirstEpisodes": "simulation.engine", "RulePairs": "simulation.engine", "run_lifetimes": "simulation.engine",
     "LifetimeOutcomes": "simulation.engine", "ENGINES": "simulation.engine",
     "UserRule": "simulation.userrule", "compile_rule": "simulation.userrule",
     "load_rule_file": "simulation.userrule", "RuleError": "simulation.userrule",
+    "FamilyLearner": "simulation.families", "learner_for": "simulation.families",
     # results and their files
     "EpisodeResult": "results.episode", "LifetimeResult": "results.lifetime", "BaselineMap": "results.baseline",
     "save_baseline": "results.baseline", "load_baseline": "results.baseline", "SuccessMap": "results.success",
@@ -45,12 +48,15 @@ _EXPORTS: dict[str, str] = {
     "calibrate": "experiments.calibrate", "fig5": "experiments.landscape",
     "run_robustness": "experiments.robustness", "Condition": "model.conditions", "CONDITIONS": "model.conditions",
     "load_robustness": "results.robustness", "run_environment": "experiments.environment",
+    "score": "experiments.evaluate", "success_on": "experiments.evaluate", "Settings": "experiments.optimize",
+    "optimize": "experiments.optimize", "run_learners": "experiments.learners",
     # the study
     "reproduce": "study.reproduce", "write_report": "study.report",
     "plot_baseline": "study.figures", "plot_rule_sweep": "study.figures", "plot_learning_map": "study.figures",
     "plot_combination": "study.figures", "plot_lifetime_on_landscape": "study.figures",
     "plot_search_table": "study.figures", "plot_search_histogram": "study.figures",
     "save_figure": "study.figures", "plot_environment": "study.figures", "plot_recovery": "study.figures",
+    "plot_convergence": "study.figures", "plot_held_out": "study.figures",
 }
 
 __all__ = sorted(_EXPORTS)

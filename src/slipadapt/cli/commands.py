@@ -146,21 +146,33 @@ def baseline(integrator, out, as_json, **kw):
 @click.option("--alpha", type=ALPHA, required=True, help=f"Start attack angle α, degrees, {limits.ALPHA}.")
 @click.option("--stiffness", type=STIFFNESS, required=True, help=f"Start stiffness k, N/m, {limits.STIFFNESS}.")
 @rules_options
+@click.option("--preset", default=None, callback=lambda c, p, v: _preset(c, p, v),
+              help="A learner shipped with the package (docs/learners.md); see `slipadapt success --help`.")
 @integrator_option
 @interpretation_options
 @model_options
 @json_option
-def lifetime(alpha, stiffness, integrator, as_json, **kw):
+def lifetime(alpha, stiffness, integrator, as_json, preset, **kw):
     """Run one lifetime of up to 100 episodes, learning between them (§2.2)."""
+    from ..simulation.families import learner_for
     from ..simulation.lifetime import run_lifetime
 
+    if preset is not None and any(kw.get(k) is not None for k in ("angle_rule", "stiffness_rule", "rule_file")):
+        raise InputError("give --preset, --angle-rule/--stiffness-rule or --rule-file, not two of them")
     angle_rule, stiffness_rule, rule = learner_from(kw)
     interp, params = interpretation_from(kw), params_from(kw)
     params.environment.check_episodes(interp.max_episodes)
     limits.check_lifetimes(1, interp.max_episodes, params.n_steps, 1)
-    res = run_lifetime(alpha, stiffness, angle_rule, stiffness_rule, interp, params, integrator, rule)
+    family = None
+    if preset is not None:
+        name, values = presets.preset(preset)
+        family = learner_for(name, [values], interp)
+    res = run_lifetime(alpha, stiffness, angle_rule, stiffness_rule, interp, params, integrator, rule,
+                       family=family)
     lines = [f"lifetime from α = {res.alpha0:g}°, k = {res.stiffness0:g} N/m ({res.integrator})"]
-    if rule is not None:
+    if preset is not None:
+        lines.append(f"  preset: {preset} ({presets.PRESETS[preset]['source']})")
+    elif rule is not None:
         lines.append(f"  rule: {rule.name}")
     else:
         lines += [f"  angle rule: {res.angle_rule or 'none (fixed α)'}",
@@ -172,6 +184,8 @@ def lifetime(alpha, stiffness, integrator, as_json, **kw):
         lines.append(f"  {e['episode']:>7} {e['alpha_deg']:>10.4f} {e['stiffness']:>11.1f} "
                      f"{e['distance']:>10.4f} {delta:>10}  {'yes' if e['stable'] else 'no'}")
     lines.append(f"outcome: {res.end.label} after {res.episodes} episodes — {res.end.message}")
+    if preset is not None:
+        summary["preset"] = preset
     emit(as_json, summary, "\n".join(lines))
 
 
@@ -604,9 +618,8 @@ def _family(ctx, param, value):
               help="The rule family to optimise: paper | direction | adaptive | fall (docs/learners.md).")
 @click.option("--method", required=True, type=Choice(["random", "ga", "cmaes", "tpe"]),
               help="random (Optuna's random sampler, the control), ga (DEAP), cmaes (cma), tpe (Optuna).")
-@click.option("--budget", type=Number(limits.Range("--budget", 1, 10**6, "", "candidates to evaluate",
-                                                   integer=True)), required=True,
-              help="Candidates to evaluate in all; a larger budget extends a finished run.")
+@click.option("--budget", type=Number(limits.BUDGET), required=True,
+              help=f"Candidates to evaluate in all, {limits.BUDGET}; a larger budget extends a finished run.")
 @click.option("--seed", type=Number(limits.SEED), default=0, show_default=True, help=f"Seed, {limits.SEED}.")
 @click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
               help="Run directory: trials.db (an Optuna study in SQLite) and optimize.json; resumed if it "
@@ -660,11 +673,10 @@ def _names(known):
               help="Families to optimise, comma-separated [default: all four].")
 @click.option("--methods", default=None, callback=_names(("random", "ga", "cmaes", "tpe")),
               help="Methods, comma-separated [default: all four].")
-@click.option("--seeds", type=Number(limits.Range("--seeds", 1, 100, "", "runs of each family and method",
-                                                  integer=True)), default=5, show_default=True,
-              help="Seeds (runs) of each family and method.")
-@click.option("--budget", type=Number(limits.Range("--budget", 1, 10**6, "", "candidates per run", integer=True)),
-              default=200, show_default=True, help="Candidates each run evaluates.")
+@click.option("--seeds", type=Number(limits.CAMPAIGN_SEEDS), default=5, show_default=True,
+              help=f"Seeds (runs) of each family and method, {limits.CAMPAIGN_SEEDS}.")
+@click.option("--budget", type=Number(limits.BUDGET), default=200, show_default=True,
+              help=f"Candidates each run evaluates, {limits.BUDGET}.")
 @click.option("--workers", type=Number(limits.WORKERS), default=None,
               help=f"Score each batch on a local Dask cluster of N worker processes, {limits.WORKERS}.")
 @json_option

@@ -57,7 +57,6 @@ METHODS = ("random", "ga", "cmaes", "tpe")
 """Optimisation methods of :func:`optimize`."""
 BATCH = {"random": 32, "ga": 32, "tpe": 8}
 """Candidates proposed at once (CMA-ES: its own default population, 4 + ⌊3 ln d⌋)."""
-BUDGET = limits.Range("--budget", 1, 10**6, "", "evaluations of candidates", integer=True)
 STORE = "trials.db"
 RESULT = "optimize.json"
 
@@ -147,49 +146,34 @@ class _GA:
         if not hasattr(creator, "SlipFitness"):
             creator.create("SlipFitness", base.Fitness, weights=(1.0,))
             creator.create("SlipIndividual", list, fitness=creator.SlipFitness)
-        self.creator, self.tools = creator, tools
+        self.tools = tools
         self.fam = fam
-        self.d = fam.dimension
         self.size = BATCH["ga"]
+        d = fam.dimension
+        self.toolbox = base.Toolbox()
+        self.toolbox.register("mate", tools.cxSimulatedBinaryBounded, eta=15.0, low=0.0, up=1.0)
+        self.toolbox.register("mutate", tools.mutPolynomialBounded, eta=20.0, low=0.0, up=1.0, indpb=1.0 / d)
         self.rng = _Swapped(random, seed)
-        self.population = self.rng(lambda: [creator.SlipIndividual([random.random() for _ in range(self.d)])
+        self.population = self.rng(lambda: [creator.SlipIndividual([random.random() for _ in range(d)])
                                             for _ in range(self.size)])
         self.asked = []
 
-    def _breed(self):
+    def _breed(self) -> list:
         from deap import algorithms
 
-        tools = self.tools
-        elite = tools.selBest(self.population, 1)
-        chosen = tools.selTournament(self.population, self.size - 1, tournsize=3)
-        toolbox = _GAToolbox(tools, self.d)
-        return [self.creator.SlipIndividual(elite[0])] + algorithms.varAnd(chosen, toolbox, cxpb=0.9, mutpb=0.3)
+        elite = self.toolbox.clone(self.tools.selBest(self.population, 1)[0])  # keeps its fitness
+        chosen = self.tools.selTournament(self.population, self.size - 1, tournsize=3)
+        return [elite] + algorithms.varAnd(chosen, self.toolbox, cxpb=0.9, mutpb=0.3)
 
     def ask(self) -> list[dict]:
         if all(ind.fitness.valid for ind in self.population):
-            elite = self.tools.selBest(self.population, 1)[0]
             self.population = self.rng(self._breed)
-            self.population[0].fitness.values = elite.fitness.values
         self.asked = [ind for ind in self.population if not ind.fitness.valid]
         return [self.fam.decode(ind) for ind in self.asked]
 
     def tell(self, values: list[float]) -> None:
         for ind, v in zip(self.asked, values):
             ind.fitness.values = (v,)
-
-
-class _GAToolbox:
-    """The two variation operators ``algorithms.varAnd`` needs, bounded to the unit cube."""
-
-    def __init__(self, tools, d: int):
-        from deap.base import Toolbox
-
-        self.toolbox = Toolbox()
-        self.toolbox.register("mate", tools.cxSimulatedBinaryBounded, eta=15.0, low=0.0, up=1.0)
-        self.toolbox.register("mutate", tools.mutPolynomialBounded, eta=20.0, low=0.0, up=1.0, indpb=1.0 / d)
-        self.clone = self.toolbox.clone
-        self.mate = self.toolbox.mate
-        self.mutate = self.toolbox.mutate
 
 
 class _CMA:
@@ -275,7 +259,7 @@ def optimize(settings: Settings, budget: int, out: Path, workers: int | None = N
     ``workers`` the shares the starts are split into for it. ``progress(done, budget, best)`` is called
     after each batch.
     """
-    budget = BUDGET.check(budget, "--budget")
+    budget = limits.BUDGET.check(budget, "--budget")
     out = make_dir(Path(out))
     store = TrialStore(out / STORE, settings.to_dict(), family(settings.family))
     done = store.finished()

@@ -184,6 +184,13 @@ SPEED_SIGMA = Range("speed sigma", 0.0, 2.5, "m/s", "start forward speed noise; 
 SENSE_SIGMA = Range("sensing sigma", 0.0, 1000.0, "m", "noise on the D the learner sees; the issue's 0.1 and 1 m")
 SEEDS = Range("--seeds", 1, 1000, "", "seeds of each noisy condition; the issue asks for at least 10", integer=True)
 
+# ---------------------------------------------------------------- learners (issue 14, §4)
+
+BUDGET = Range("--budget", 1, 10**6, "", "candidates one optimisation run evaluates", integer=True)
+CAMPAIGN_SEEDS = Range("--seeds", 1, 100, "", "runs of each family and method; the issue asks for at least 5",
+                       integer=True)
+RANDOM_STARTS = Range("random starts N", 1, 10**6, "", "starts drawn at random; the issue's 4000", integer=True)
+
 # ---------------------------------------------------------------- ground, wear and load (issue 13, §4)
 
 STEP_X = Range("step position X", -1e4, 1e4, "m", "where the step or the stairs begin; a magnitude cap")

@@ -23,8 +23,6 @@ from . import limits
 from .grid import Grid
 
 KINDS = ("grid", "midpoints", "random")
-RANDOM_STARTS = limits.Range("random starts N", 1, 10**6, "", "starts drawn at random; the issue's 4000",
-                             integer=True)
 HELD_OUT_SEED = 2014
 """Seed of the 4000 random held-out starts (the paper's year; fixed before any learner was scored on them)."""
 
@@ -42,7 +40,7 @@ class StartSet:
         if self.kind not in KINDS:
             raise InputError(f"starts must be grid, midpoints or random:N:SEED, got {limits.shown(self.kind)}")
         if self.kind == "random":
-            RANDOM_STARTS.check(self.n, "random starts N")
+            limits.RANDOM_STARTS.check(self.n, "random starts N")
             limits.SEED.check(self.seed, "random starts SEED")
 
     @classmethod

@@ -358,3 +358,22 @@ def plot_held_out(summary: dict, ax=None):
     ax.set_title("Learners judged on starts they never saw")
     ax.legend(fontsize="small")
     return ax
+
+
+def plot_fall_sides(alpha_deg: np.ndarray, stiffness: np.ndarray, stable: np.ndarray, vx_end: np.ndarray, ax=None):
+    """Which way each start of a grid falls in its first episode: forwards (vx ≥ 0 at the fall), backwards, or
+    not at all (the J); the sense the ``fall`` family reads (issue 14, §3.2's 'left' and 'right')."""
+    from matplotlib.colors import ListedColormap
+
+    ax = _axes(ax)
+    side = np.where(stable, 1, np.where(vx_end >= 0.0, 2, 0)).astype(float)
+    cmap = ListedColormap(["#4477aa", "#228833", "#ee6677"])
+    ax.pcolormesh(stiffness, alpha_deg, side, cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest")
+    from matplotlib.patches import Patch
+
+    ax.legend(handles=[Patch(color="#ee6677", label="falls forwards"), Patch(color="#228833", label="stable"),
+                       Patch(color="#4477aa", label="falls backwards")], loc="lower right", fontsize="small")
+    ax.set_xlabel("stiffness k (N/m)")
+    ax.set_ylabel("attack angle α (deg)")
+    ax.set_title("First episode from each start: which way the body falls")
+    return ax
