@@ -54,7 +54,9 @@ def test_learners_campaign_end_to_end(tmp_path):
         assert row["training_rate"] == max(row["seed_training_rates"])
         assert len(row["curves"]) == 2 and all(len(c) == 6 for c in row["curves"])
         assert all(np.all(np.diff(c) >= 0) for c in row["curves"])
-    assert {p["preset"] for p in d["paper"]} == {"paper-table1", "paper-table2", "paper-fig7", "search-best"}
+    judged = {p["preset"] for p in d["paper"]}
+    assert {"paper-table1", "paper-table2", "paper-fig7", "search-best", "table1-5", "table2-2"} <= judged
+    assert len(d["paper"]) == 12
     for name in ("learners.md", "held_out.png", "convergence_direction.png", "learners.json"):
         assert (out / name).is_file()
     again = run("learners", "--out", str(out), "--families", "direction", "--methods", "random,cmaes", "--seeds",
@@ -98,6 +100,7 @@ def test_the_presets_recorded_rates_reproduce(name, integrator):
         assert got == pytest.approx(recorded[key], abs=1e-9), (name, integrator, key)
 
 
+@pytest.mark.slow
 def test_reproduce_optimize_puts_the_campaign_in_the_report(tmp_path, monkeypatch):
     from slipadapt.model.grid import Grid
     from slipadapt.study import reproduce as module

@@ -14,14 +14,16 @@ under Euler at 1 ms and under ``exact``. ``learners.json`` holds it all.
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 
 import numpy as np
 
+from ..model import paper
 from ..model.families import FAMILIES
 from ..model.integrators import EULER, EXACT
-from ..model.presets import PRESETS, preset
+from ..model.presets import PRESETS, paper_values, preset
 from ..model.startset import HELD_OUT, StartSet
 from ..results.store import make_dir, read_json, write_json
 from .evaluate import score
@@ -30,8 +32,19 @@ from .optimize import METHODS, Settings, optimize
 RESULT = "learners.json"
 GOAL = 97.0
 """Issue 14's goal: a held-out success rate of at least 97% under both integrators."""
-PAPER_LEARNERS = ("paper-table1", "paper-table2", "paper-fig7", "search-best")
-"""The paper's learners judged beside the optimised ones."""
+PAPER_PRESETS = ("paper-table1", "paper-table2", "paper-fig7", "search-best")
+"""The paper's learners shipped as presets."""
+
+
+def paper_learners() -> list[tuple[str, str, dict]]:
+    """(name, source, ``paper``-family values) of every learner of the paper judged beside the optimised ones:
+    the presets, then the other rule sets of Tables 1 and 2."""
+    rows = [(name, PRESETS[name]["source"], preset(name)[1]) for name in PAPER_PRESETS]
+    for table, published, angle in (("Table 1", paper.TABLE1, True), ("Table 2", paper.TABLE2, False)):
+        for n, (rule, rate) in enumerate(published[1:], start=2):
+            rows.append((f"{table.lower().replace(' ', '')}-{n}", f"{table} #{n}: {rule} ({rate}% in the paper)",
+                         paper_values(str(rule), None) if angle else paper_values(None, str(rule))))
+    return rows
 INTEGRATORS = (EULER, EXACT)
 
 
@@ -58,6 +71,26 @@ def judge(fam: str, values: dict) -> dict:
     return out
 
 
+JUDGED = "judged.json"
+"""Every judgement made in a campaign directory, keyed by the learner, so that a resumed campaign never
+scores a learner twice."""
+
+
+class _Judged:
+    """The judgements of ``out/judged.json``, each written to disk as soon as it is made."""
+
+    def __init__(self, out: Path):
+        self.path = out / JUDGED
+        self.rates = read_json(self.path).get("judged", {}) if self.path.is_file() else {}
+
+    def __call__(self, fam: str, values: dict) -> dict:
+        key = json.dumps([fam, values], sort_keys=True)
+        if key not in self.rates:
+            self.rates[key] = judge(fam, values)
+            write_json(self.path, {"judged": self.rates})
+        return self.rates[key]
+
+
 def run_learners(out: Path, families=tuple(FAMILIES), methods=METHODS, seeds: int = 5, budget: int = 200,
                  workers: int | None = None, executor=None, progress=None) -> dict:
     """The campaign into ``out`` (resumed where it stopped); returns and writes ``learners.json``.
@@ -66,6 +99,7 @@ def run_learners(out: Path, families=tuple(FAMILIES), methods=METHODS, seeds: in
     """
     out = make_dir(Path(out))
     t0 = time.perf_counter()
+    judged = _Judged(out)
     runs = {}
     for fam in families:
         for method in methods:
@@ -87,7 +121,7 @@ def run_learners(out: Path, families=tuple(FAMILIES), methods=METHODS, seeds: in
                          "training_rate": float(best.values.max()),
                          "seed_training_rates": [float(r.values.max()) for r in group],
                          "curves": [[float(v) for v in r.curve] for r in group],
-                         "rates": judge(fam, best.best)})
+                         "rates": judged(fam, best.best)})
     best_of_family = {}
     for fam in families:
         mine = [r for r in rows if r["family"] == fam]
@@ -95,12 +129,11 @@ def run_learners(out: Path, families=tuple(FAMILIES), methods=METHODS, seeds: in
         best_of_family[fam] = {"method": pick["method"], "seed": pick["seed"], "candidate": pick["candidate"],
                                "training_rate": pick["training_rate"], "rates": pick["rates"]}
     paper_rows = []
-    for name in PAPER_LEARNERS:
+    for name, source, values in paper_learners():
         if progress:
             progress(f"judging {name}")
-        fam, values = preset(name)
-        paper_rows.append({"preset": name, "family": fam, "source": PRESETS[name]["source"], "candidate": values,
-                           "rates": judge(fam, values)})
+        paper_rows.append({"preset": name, "family": "paper", "source": source, "candidate": values,
+                           "rates": judged("paper", values)})
     held = {fam: min(b["rates"][i]["held_out"] for i in INTEGRATORS) for fam, b in best_of_family.items()}
     summary = {"families": list(families), "methods": list(methods), "seeds": seeds, "budget": budget,
                "held_out": [s.to_dict() for s in HELD_OUT], "rows": rows, "best": best_of_family,

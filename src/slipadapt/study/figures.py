@@ -347,9 +347,11 @@ def plot_held_out(summary: dict, ax=None):
         x = [r[integrator]["training"] for _, r in rows]
         y = [r[integrator]["held_out"] for _, r in rows]
         ax.scatter(x, y, marker=marker, label=integrator, alpha=0.7)
+    best = {f"{fam}/{b['method']}" for fam, b in summary.get("best", {}).items()}
     for name, r in rows:
-        ax.annotate(name, (r["euler"]["training"], r["euler"]["held_out"]), fontsize="xx-small",
-                    xytext=(3, -3), textcoords="offset points")
+        if name in best or ("/" not in name and not name.startswith("table")):
+            ax.annotate(name, (r["euler"]["training"], r["euler"]["held_out"]), fontsize="x-small",
+                        xytext=(4, -4), textcoords="offset points")
     lo = min(min(r[i]["training"], r[i]["held_out"]) for _, r in rows for i in ("euler", "exact")) - 2
     ax.plot([lo, 100], [lo, 100], color="0.6", linewidth=1)
     ax.axhline(summary.get("goal", 97.0), color="C3", linestyle=":", linewidth=1, label="goal: 97% held out")
