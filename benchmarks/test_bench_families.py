@@ -52,3 +52,23 @@ def test_evaluation_rate(benchmark, name):
     print(f"\n{name}: {median_ms:.1f} ms per candidate in batches of {BATCH} (median of {BATCHES}; "
           f"{1000 / median_ms:.1f} evaluations/s), {single_ms:.1f} ms for one candidate alone"
           + (f"; target {TARGET_MS[name]:.0f} ms" if name in TARGET_MS else ""))
+
+
+@pytest.mark.parametrize("method", ["ga", "cmaes", "tpe"])
+def test_paper_family_during_an_optimisation_run(benchmark, tmp_path, method):
+    """The same target on the candidates an optimiser proposes: a 192-candidate run of the ``paper`` family;
+    the engine's time per candidate (median over the run's batches) and the whole run's time per candidate,
+    the optimiser and the trial store included."""
+    from slipadapt.experiments.optimize import Settings, optimize
+
+    score("paper", [family("paper").decode(np.full(family("paper").dimension, 0.5))], StartSet())
+    runs = []
+    benchmark.pedantic(lambda: runs.append(optimize(Settings("paper", method, 0), 192, tmp_path / "run")),
+                       rounds=1, iterations=1)
+    run = runs[0]
+    per_batch = [1000 * t / n for n, t in run.scoring]
+    median_ms = float(np.median(per_batch))
+    whole_ms = 1000 * run.seconds / len(run.candidates)
+    benchmark.extra_info.update(median_engine_ms_per_candidate=median_ms, run_ms_per_candidate=whole_ms)
+    print(f"\npaper/{method}: engine {median_ms:.1f} ms per candidate (median of {len(per_batch)} batches), "
+          f"{whole_ms:.1f} ms per candidate for the whole run (optimiser and trial store included); target 50 ms")

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import random
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -224,6 +224,9 @@ class OptimizeResult:
     values: np.ndarray
     evaluated: int
     seconds: float
+    scoring: list = field(default_factory=list)
+    """(candidates, seconds) of each batch scored in this run: the engine's time, without the optimiser's
+    and the store's."""
 
     @property
     def best_index(self) -> int:
@@ -244,7 +247,9 @@ class OptimizeResult:
                 "best": {"candidate": self.best, "index": self.best_index,
                          "training_rate": float(self.values[self.best_index])},
                 "curve": [float(v) for v in self.curve], "values": [float(v) for v in self.values],
-                "seconds": self.seconds}
+                "seconds": self.seconds,
+                "scoring_seconds": {"batches": len(self.scoring), "candidates": sum(n for n, _ in self.scoring),
+                                    "seconds": sum(t for _, t in self.scoring)}}
 
 
 def _same(a: dict, b: dict) -> bool:
@@ -267,6 +272,7 @@ def optimize(settings: Settings, budget: int, out: Path, workers: int | None = N
     candidates: list[dict] = []
     values: list[float] = []
     evaluated = 0
+    scoring: list[tuple[int, float]] = []
     t0 = time.perf_counter()
     while len(candidates) < budget:
         batch = method.ask()[:budget - len(candidates)]
@@ -283,7 +289,9 @@ def optimize(settings: Settings, budget: int, out: Path, workers: int | None = N
             else:
                 todo.append(i)
         if todo:
+            t_score = time.perf_counter()
             rates = _score([batch[i] for i in todo], settings, executor, workers).rates
+            scoring.append((len(todo), time.perf_counter() - t_score))
             for i, r in zip(todo, rates):
                 batch_values[i] = float(r)
             store.add([(first + i, batch[i], batch_values[i]) for i in todo])
@@ -294,7 +302,7 @@ def optimize(settings: Settings, budget: int, out: Path, workers: int | None = N
             method.tell(batch_values)
         if progress is not None:
             progress(len(candidates), budget, max(values))
-    result = OptimizeResult(settings, candidates, np.array(values), evaluated, time.perf_counter() - t0)
+    result = OptimizeResult(settings, candidates, np.array(values), evaluated, time.perf_counter() - t0, scoring)
     write_json(out / RESULT, result.summary())
     return result
 
