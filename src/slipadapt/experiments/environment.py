@@ -35,7 +35,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..model import paper
+from ..model import paper, presets
 from ..model.environment import Environment, Ground
 from ..model.grid import Grid
 from ..model.interpretation import DEFAULT, Interpretation, SuccessCriterion
@@ -47,10 +47,9 @@ from ..simulation.engine import FirstEpisodes, RulePairs, run_lifetimes
 from ..simulation.userrule import UserRule
 from .robustness import spread
 
-SEARCH_BEST = (RuleSet.parse("Increase, Unfixed, Unfixed, 0.12, 0.01"),
-               RuleSet.parse("Increase, Unfixed, Fixed, 1.00, 0.01"))
+SEARCH_BEST = tuple(RuleSet.parse(text) for text in presets.SEARCH_BEST)
 """The best pair of the 640,000-pair search under the default reading (94.94%, README; R5 of the angle rule
-set is never read, since both its amounts follow Eq. 1)."""
+set is never read, since both its amounts follow Eq. 1): the ``search-best`` preset's rule sets."""
 
 STABLE = LOG_COLUMNS.index("stable")
 """Column of a lifetime's log that says whether the episode was stable."""

@@ -606,5 +606,10 @@ def learners_section(out: Path) -> list:
     """The learner campaign, if ``out/learners`` holds one (``reproduce --optimize``)."""
     path = out / LEARNERS_DIR / "learners.json"
     if not path.is_file():
-        return []
+        return [Heading("Beyond the paper: better learners, judged on starts they never saw"),
+                Paragraph(f"Not run. `slipadapt reproduce --optimize` adds a short campaign (every rule family × "
+                          f"every optimiser, one seed of 60 candidates; or `slipadapt learners --out "
+                          f"{out / LEARNERS_DIR}` for the full one, then `slipadapt report --out {out}`): rule "
+                          "families optimised on the grid and judged, with the paper's learners, on 5521 starts "
+                          "none of them saw (docs/learners.md).")]
     return learner_blocks(read_json(path), f"{LEARNERS_DIR}/")
