@@ -561,7 +561,8 @@ def learner_blocks(summary: dict, prefix: str = "") -> list:
     held = " + ".join(f"{h['starts']} ({h['n_starts']})" for h in summary["held_out"])
     b = [Heading("Beyond the paper: better learners, judged on starts they never saw"),
          Paragraph(f"Each family's parameters optimised on the 1600 training starts by each method, "
-                   f"{summary['seeds']} seeds of {summary['budget']} candidates each; the learner shown for a "
+                   f"{summary['seeds']} seed{'s' if summary['seeds'] != 1 else ''} of {summary['budget']} "
+                   f"candidates each; the learner shown for a "
                    f"family and method is the run with the best training rate (chosen without looking at any "
                    f"held-out start), then scored on the held-out starts ({held}) under Euler at 1 ms and under "
                    f"exact. Rates in %."),
