@@ -35,6 +35,7 @@ def test_success_with_starts_and_a_preset():
     (["--preset", "paper-table1", "--starts", "random:10"], "starts must be"),
     (["--preset", "paper-table1", "--starts", "random:0:1"], "random starts N"),
     (["--preset", "paper-table1", "--starts", "midpoints", "--out", "OUT"], "--starts grid"),
+    (["--preset", "paper-fig7", "--joint-update", "alternating"], "sets its own joint update"),
 ])
 def test_success_refuses_bad_input_with_one_line(tmp_path, args, message):
     args = [str(tmp_path / "o") if a == "OUT" else a for a in args]

@@ -26,7 +26,7 @@ from slipadapt.simulation.families import FamilyLearner, learner_for
 from slipadapt.simulation.lifetime import run_lifetime
 
 COMPILED = ("direction", "adaptive", "fall")
-UNIT = st.lists(st.floats(0.0, 1.0, exclude_max=True), min_size=11, max_size=11)
+UNIT = st.lists(st.floats(0.0, 1.0, exclude_max=True), min_size=12, max_size=12)
 OPTION = st.fixed_dictionaries({
     "first_delta": st.sampled_from(FirstDelta), "zero_delta": st.sampled_from(ZeroDelta),
     "success": st.sampled_from(SuccessCriterion),
@@ -72,6 +72,26 @@ def test_batch_engines_agree_with_single_lifetimes(name):
             assert int(one.end) == scalar.end[r, s]
             assert one.episodes == scalar.episodes[r, s]
             assert one.alpha == scalar.alpha[r, s] and one.stiffness == scalar.stiffness[r, s]
+
+
+@settings(max_examples=8, deadline=None)
+@given(name=st.sampled_from(tuple(FAMILIES)), u=UNIT, opt=OPTION, seed=st.integers(0, 2**16))
+def test_batch_engines_match_single_lifetimes_under_any_reading(name, u, opt, seed):
+    interp = Interpretation(max_episodes=12, **opt)
+    first = FirstEpisodes.run(Grid(n_alpha=3, n_stiffness=3), SLIPParams(duration=3.0))
+    fam = family(name)
+    rng = np.random.default_rng(seed)
+    cands = [fam.decode(u[:fam.dimension])] + [fam.decode(rng.random(fam.dimension)) for _ in range(2)]
+    batch = run_lifetimes(learner_for(name, cands, interp), first, interp, engine="scalar")
+    lanes = run_lifetimes(learner_for(name, cands, interp), first, interp, engine="lanes")
+    np.testing.assert_array_equal(batch.end, lanes.end)
+    np.testing.assert_array_equal(batch.alpha, lanes.alpha)
+    for r in range(3):
+        for s in (0, 4, 8):
+            one = run_lifetime(first.alpha0[s], first.stiffness0[s], interpretation=interp,
+                               params=SLIPParams(duration=3.0), family=learner_for(name, [cands[r]], interp))
+            assert int(one.end) == batch.end[r, s] and one.episodes == batch.episodes[r, s]
+            assert one.alpha == batch.alpha[r, s] and one.stiffness == batch.stiffness[r, s]
 
 
 def test_results_do_not_depend_on_the_threads():

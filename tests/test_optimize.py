@@ -55,12 +55,63 @@ def test_a_finished_run_resumes_without_evaluating_and_extends_as_a_prefix(tmp_p
     np.testing.assert_array_equal(longer.values, direct.values)
 
 
+@pytest.mark.parametrize("method, first, then", [("ga", 40, 75), ("cmaes", 14, 40)])
+def test_ga_and_cmaes_replay_over_generations_whatever_else_draws_from_the_global_generators(
+        tmp_path, method, first, then):
+    import random
+
+    def disturb(done, budget, best):
+        random.random()
+        np.random.random()
+
+    s = _settings("adaptive", method, 2)
+    random.seed(1)
+    direct = optimize(s, then, tmp_path / "direct")
+    random.seed(2)
+    np.random.seed(3)
+    optimize(s, first, tmp_path / "run", progress=disturb)
+    extended = optimize(s, then, tmp_path / "run", progress=disturb)
+    assert extended.evaluated == then - first
+    assert extended.candidates == direct.candidates
+    np.testing.assert_array_equal(extended.values, direct.values)
+    # more than one generation was bred: the run proposed candidates after its first batch was told
+    assert len({tuple(sorted(c.items())) for c in direct.candidates}) > (32 if method == "ga" else 11)
+
+
+def test_cmaes_takes_the_largest_seed():
+    from slipadapt.experiments.optimize import proposer
+
+    assert len(proposer(_settings("fall", "cmaes", 2**32 - 1)).ask()) > 0
+
+
 def test_a_store_made_with_other_settings_is_refused(tmp_path):
     optimize(_settings("direction", "ga", 0), 5, tmp_path / "run")
     for other in (_settings("direction", "ga", 1), _settings("direction", "cmaes", 0),
                   _settings("adaptive", "ga", 0)):
         with pytest.raises(InputError, match="other settings"):
             optimize(other, 5, tmp_path / "run")
+
+
+@pytest.mark.parametrize("kind", ["foreign", "empty"])
+def test_a_foreign_or_empty_database_is_refused_and_left_alone(tmp_path, kind):
+    from slipadapt.cli import main
+
+    out = tmp_path / "run"
+    out.mkdir()
+    db = out / "trials.db"
+    if kind == "foreign":
+        with sqlite3.connect(db) as con:
+            con.execute("CREATE TABLE notes (text TEXT)")
+            con.execute("INSERT INTO notes VALUES ('mine')")
+    else:
+        db.write_bytes(b"")
+    before = db.read_bytes()
+    with pytest.raises(DamagedResult, match="no slipadapt optimisation"):
+        optimize(_settings(), 5, out)
+    with pytest.raises(SystemExit) as e:
+        main(["optimize", "--family", "direction", "--method", "ga", "--budget", "5", "--out", str(out)])
+    assert e.value.code == 2
+    assert db.read_bytes() == before and sorted(p.name for p in out.iterdir()) == ["trials.db"]
 
 
 def test_a_damaged_store_is_refused_and_left_alone(tmp_path):
@@ -119,7 +170,7 @@ def test_a_run_killed_with_sigkill_resumes_and_never_reevaluates(tmp_path):
     (["--family", "paper", "--method", "ga", "--seed", "-1"], "--seed"),
     (["--family", "paper", "--method", "ga", "--workers", "2", "--scheduler", "tcp://h:1"], "not both"),
 ])
-def test_bad_options_get_one_line_exit_2_and_write_nothing(tmp_path, argv, message):
+def test_bad_options_get_one_line_exit_2_and_write_nothing(tmp_path, capsys, argv, message):
     from slipadapt.cli import main
 
     out = tmp_path / "out"
@@ -127,16 +178,19 @@ def test_bad_options_get_one_line_exit_2_and_write_nothing(tmp_path, argv, messa
     with pytest.raises(SystemExit) as e:
         main(full)
     assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
     assert not out.exists()
 
 
-def test_bad_options_message(tmp_path, capsys):
+def test_the_paper_family_refuses_a_joint_update_option(tmp_path, capsys):
     from slipadapt.cli import main
 
-    with pytest.raises(SystemExit):
-        main(["optimize", "--family", "genetic", "--method", "ga", "--budget", "5", "--out", str(tmp_path / "o")])
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "family must be one of paper, direction, adaptive, fall" in err
+    with pytest.raises(SystemExit) as e:
+        main(["optimize", "--family", "paper", "--method", "ga", "--budget", "5", "--joint-update", "alternating",
+              "--out", str(tmp_path / "o")])
+    assert e.value.code == 2 and "sets its own joint update" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
 
 
 def test_start_sets():

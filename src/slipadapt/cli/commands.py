@@ -165,6 +165,7 @@ def lifetime(alpha, stiffness, integrator, as_json, preset, **kw):
     limits.check_lifetimes(1, interp.max_episodes, params.n_steps, 1)
     family = None
     if preset is not None:
+        _own_joint_update(presets.PRESETS[preset]["family"], interp)
         name, values = presets.preset(preset)
         family = learner_for(name, [values], interp)
     res = run_lifetime(alpha, stiffness, angle_rule, stiffness_rule, interp, params, integrator, rule,
@@ -187,6 +188,14 @@ def lifetime(alpha, stiffness, integrator, as_json, preset, **kw):
     if preset is not None:
         summary["preset"] = preset
     emit(as_json, summary, "\n".join(lines))
+
+
+def _own_joint_update(family_name: str | None, interp) -> None:
+    """Refuse ``--joint-update`` where the learner sets its own: a ``paper``-family candidate (a preset or an
+    optimised one) carries its joint update, so the option would be recorded and not used."""
+    if family_name == "paper" and interp.joint_update != DEFAULT.joint_update:
+        raise InputError("a paper-family learner sets its own joint update (the parameter joint_update); "
+                         "leave out --joint-update")
 
 
 def _preset(ctx, param, value):
@@ -227,6 +236,8 @@ def success(integrator, out, as_json, preset, starts, **kw):
     _plan_lifetimes(grid, params, interp, pairs=1, in_flight=1, kept=1)
     if preset is not None and any(kw.get(k) is not None for k in ("angle_rule", "stiffness_rule", "rule_file")):
         raise InputError("give --preset, --angle-rule/--stiffness-rule or --rule-file, not two of them")
+    if preset is not None:
+        _own_joint_update(presets.PRESETS[preset]["family"], interp)
     if starts.kind != "grid":
         if out is not None:
             raise InputError("--out draws the map of the grid's starts; use it with --starts grid")
@@ -641,6 +652,7 @@ def optimize(family_name, method, budget, seed, out, workers, scheduler, integra
     _plan_lifetimes(grid, params, interp, pairs=32, in_flight=32, kept=1)
     if workers is not None and scheduler is not None:
         raise InputError("give --workers or --scheduler, not both")
+    _own_joint_update(family_name, interp)
     settings = Settings(family_name, method, seed, integrator, interp, params, StartSet("grid", grid=grid))
     result = jobs.optimize(settings, budget, out, workers, scheduler, progress=True)
     summary = result.summary()

@@ -188,8 +188,9 @@ class _CMA:
     def _start(self) -> None:
         import cma
 
-        # cma treats seed 0 as "from the clock"; its own seed is ours + 1 (+ restarts)
-        cma_seed = self.seed + 1 + self.restarts
+        # cma treats seed 0 as "from the clock": its own seed is ours + 1 (+ restarts), wrapped into
+        # 1 … 2**32 − 1, numpy's range less 0
+        cma_seed = (self.seed + self.restarts) % (2**32 - 1) + 1
         self.rng = _Swapped(np.random, cma_seed)
         self.es = self.rng(cma.CMAEvolutionStrategy, self.fam.dimension * [0.5], 0.3,
                            {"bounds": [0.0, 1.0], "seed": cma_seed, "verbose": -9})

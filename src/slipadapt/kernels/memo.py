@@ -102,10 +102,12 @@ def clear(memos, j):
     count[j] = 0
 
 
-M_STATUS, M_DISTANCE, M_STEPS, M_FALL_VX = range(4)
+M_STATUS, M_DISTANCE, M_STEPS, M_END_VX = range(4)
 """Values of an episode memo: what the learning step needs of an episode (its :class:`EpisodeEnd`
 status and D, m), its integration steps (for the work counts) and the horizontal velocity at its end
-(m/s, for learners that sense it; only :func:`store_sensed` writes it)."""
+(m/s, for learners that sense it; only :func:`store_sensed` writes it, and the lane engines, which
+store with :func:`store_episode`, leave it unset: read it with :func:`recall_sensed` only from memos
+:func:`store_sensed` filled)."""
 N_MEMO_VALUES = 4
 
 
@@ -138,7 +140,7 @@ def recall_sensed(memos, j, alpha, k):
     row = recall(table, generation, j, alpha, k)
     if row < 0:
         return -1, np.nan, np.nan
-    return int(values[j, row, M_STATUS]), values[j, row, M_DISTANCE], values[j, row, M_FALL_VX]
+    return int(values[j, row, M_STATUS]), values[j, row, M_DISTANCE], values[j, row, M_END_VX]
 
 
 @_jit_inline
@@ -150,4 +152,4 @@ def store_sensed(memos, j, alpha, k, status, distance, steps, vx):
         values[j, row, M_STATUS] = status
         values[j, row, M_DISTANCE] = distance
         values[j, row, M_STEPS] = steps
-        values[j, row, M_FALL_VX] = vx
+        values[j, row, M_END_VX] = vx

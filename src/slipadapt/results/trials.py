@@ -17,6 +17,8 @@ import sqlite3
 import warnings
 from pathlib import Path
 
+from sqlalchemy.exc import SQLAlchemyError
+
 from ..errors import InputError, quote_path
 from ..model.families import Family
 from .store import DamagedResult, StorageError
@@ -66,7 +68,7 @@ class TrialStore:
         except KeyError:
             raise DamagedResult(f"{quote_path(self.path)} holds no slipadapt optimisation; "
                                 "use another --out") from None
-        except (sqlite3.Error, optuna.exceptions.StorageInternalError, RuntimeError) as e:
+        except (sqlite3.Error, SQLAlchemyError, optuna.exceptions.StorageInternalError, RuntimeError) as e:
             raise DamagedResult(f"cannot use the trial store {quote_path(self.path)}: "
                                 f"{str(e).splitlines()[0][:120]}") from None
         stored = self.study.user_attrs.get("settings")
@@ -79,15 +81,25 @@ class TrialStore:
                              f"({', '.join(changed)}); use another --out or the same options")
 
     def _check_sqlite(self) -> None:
+        """Refuse, read-only and before Optuna opens it (which would add its tables to any SQLite file), a
+        file that is not a sound SQLite database holding this package's study."""
         try:
-            with sqlite3.connect(f"file:{self.path}?mode=ro", uri=True) as con:
+            con = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True)
+            try:
                 ok = con.execute("PRAGMA quick_check").fetchone()
+                tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+                ours = "studies" in tables and con.execute(
+                    "SELECT COUNT(*) FROM studies WHERE study_name = ?", (STUDY,)).fetchone()[0] == 1
+            finally:
+                con.close()
         except sqlite3.Error as e:
             raise DamagedResult(f"the trial store {quote_path(self.path)} is not a readable SQLite file ({e}); "
                                 "move it away to start afresh") from None
         if not ok or ok[0] != "ok":
             raise DamagedResult(f"the trial store {quote_path(self.path)} is damaged ({ok[0] if ok else '?'}); "
                                 "move it away to start afresh")
+        if not ours:
+            raise DamagedResult(f"{quote_path(self.path)} holds no slipadapt optimisation; use another --out")
 
     def finished(self) -> dict[int, tuple[dict, float]]:
         """Every finished trial: candidate index → (parameters, value in %)."""
@@ -104,6 +116,6 @@ class TrialStore:
                                             user_attrs={"candidate": int(i)}) for i, params, value in rows]
         try:
             self.study.add_trials(trials)
-        except (sqlite3.Error, optuna.exceptions.StorageInternalError) as e:
+        except (sqlite3.Error, SQLAlchemyError, optuna.exceptions.StorageInternalError) as e:
             raise StorageError(f"cannot write the trial store {quote_path(self.path)}: "
                                f"{str(e).splitlines()[0][:120]}") from None
