@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from naive import (
     naive_euler_episode,
@@ -320,6 +320,7 @@ def test_exact_over_a_face_touches_down_on_the_step():
 
 @settings(max_examples=40, deadline=None)
 @given(alpha=st.floats(50.0, 80.0), k=st.floats(8000.0, 50000.0))
+@example(alpha=50.0, k=8068.0)  # a fall in stance, which once took another root finder than the flat kernel's
 def test_exact_ground_kernel_on_a_distant_step_is_the_flat_kernel(alpha, k):
     # a step beyond the episode's reach changes nothing: the flight's closed form and the stance are the
     # flat kernel's, operation for operation

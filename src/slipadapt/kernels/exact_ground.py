@@ -39,6 +39,7 @@ from .euler import write_record
 from .exact import (
     _EPS,
     _FALL,
+    _G_FALL,
     _G_LIFTOFF,
     _G_LIFTOFF_FIRST,
     _N_STAGES,
@@ -279,8 +280,14 @@ def exact_ground_record(alpha_deg, stiffness, p, grounds, q, out):
             kind = _NONE
             tau = h
             if clear_new <= 0.0:
-                tau = _locate_fall(s, h, _clearance(s, foot_height, grounds, q), clear_new, K, Kp, tmp, foot_x,
-                                   foot_height, l0, g, w, new, grounds, q)
+                lo, hi = min(s[0], new[0]), max(s[0], new[0])
+                if next_edge(grounds, q, lo, True) > hi and ground_height(grounds, q, lo) == foot_height:
+                    # no edge under the step and the ground at the foot's height: the clearance is y − h_f
+                    # itself, and the flat kernel's fall event gives its root, operation for operation
+                    tau = _locate(_G_FALL, s, h, s[1], new[1], K, Kp, tmp, foot_x, l0, g, w, new)
+                else:
+                    tau = _locate_fall(s, h, _clearance(s, foot_height, grounds, q), clear_new, K, Kp, tmp, foot_x,
+                                       foot_height, l0, g, w, new, grounds, q)
                 kind = _FALLS
             if r_new >= 0.0:
                 if first and at_rest:

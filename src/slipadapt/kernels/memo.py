@@ -105,9 +105,8 @@ def clear(memos, j):
 M_STATUS, M_DISTANCE, M_STEPS, M_END_VX = range(4)
 """Values of an episode memo: what the learning step needs of an episode (its :class:`EpisodeEnd`
 status and D, m), its integration steps (for the work counts) and the horizontal velocity at its end
-(m/s, for learners that sense it; only :func:`store_sensed` writes it, and the lane engines, which
-store with :func:`store_episode`, leave it unset: read it with :func:`recall_sensed` only from memos
-:func:`store_sensed` filled)."""
+(m/s, for learners that sense it; the lane engines store with :func:`store_episode`, which leaves it
+NaN)."""
 N_MEMO_VALUES = 4
 
 
@@ -123,13 +122,8 @@ def recall_episode(memos, j, alpha, k):
 
 @_jit_inline
 def store_episode(memos, j, alpha, k, status, distance, steps):
-    """Memoise the episode at (α, k) in memo ``j``, if it has a row left."""
-    table, values, generation, count = memos
-    row = store(table, values, generation, count, j, alpha, k)
-    if row >= 0:
-        values[j, row, M_STATUS] = status
-        values[j, row, M_DISTANCE] = distance
-        values[j, row, M_STEPS] = steps
+    """Memoise the episode at (α, k) in memo ``j``, if it has a row left, with no end velocity (NaN)."""
+    store_sensed(memos, j, alpha, k, status, distance, steps, np.nan)
 
 
 @_jit_inline
@@ -145,7 +139,8 @@ def recall_sensed(memos, j, alpha, k):
 
 @_jit_inline
 def store_sensed(memos, j, alpha, k, status, distance, steps, vx):
-    """:func:`store_episode`, with the horizontal velocity at the episode's end (m/s)."""
+    """Memoise the episode at (α, k) in memo ``j``, if it has a row left: its status, D (m), integration
+    steps and the horizontal velocity at its end (m/s)."""
     table, values, generation, count = memos
     row = store(table, values, generation, count, j, alpha, k)
     if row >= 0:
