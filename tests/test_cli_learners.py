@@ -44,6 +44,7 @@ def test_success_refuses_bad_input_with_one_line(tmp_path, args, message):
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_learners_campaign_end_to_end(tmp_path):
     out = tmp_path / "campaign"
     r = run("learners", "--out", str(out), "--families", "direction", "--methods", "random,cmaes", "--seeds", "2",
