@@ -208,3 +208,9 @@ def test_start_sets():
     for bad in ("random:0:1", "random:5", "edges", "random:5:-1", "random:1e3:1"):
         with pytest.raises(InputError):
             StartSet.parse(bad)
+
+
+def test_the_command_line_offers_every_method():
+    from slipadapt.cli.commands import OPTIMIZERS
+
+    assert OPTIMIZERS == METHODS

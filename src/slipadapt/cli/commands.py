@@ -16,6 +16,7 @@ from ..errors import InputError, SlipadaptError, quote
 from ..experiments.distributed import check_scheduler_address
 from ..model import limits, presets
 from ..model.conditions import CONDITIONS, DEFAULT_READINGS
+from ..model.families import FAMILIES
 from ..model.interpretation import DEFAULT
 from ..model.rules import all_rule_sets
 from ..model.startset import StartSet
@@ -43,6 +44,9 @@ N_RULE_SETS = len(all_rule_sets())
 SWEEP_CHUNK = 100
 ALL_CONDITIONS = tuple(CONDITIONS)
 """Rule sets per kernel call of a sweep (:func:`~slipadapt.experiments.sweep.run_sweep`'s ``chunk_rules``)."""
+OPTIMIZERS = ("random", "ga", "cmaes", "tpe")
+"""The methods of ``optimize`` and ``learners`` (:data:`slipadapt.experiments.optimize.METHODS`, named here so
+that the command line starts without the compiled engines)."""
 SEARCH_ROW = 800
 """Most pairs of one search job made of several chunks (one angle rule's row, :mod:`slipadapt.experiments.search`)."""
 
@@ -627,7 +631,7 @@ def _family(ctx, param, value):
 @cli.command()
 @click.option("--family", "family_name", required=True, callback=_family,
               help="The rule family to optimise: paper | direction | adaptive | fall (docs/learners.md).")
-@click.option("--method", required=True, type=Choice(["random", "ga", "cmaes", "tpe"]),
+@click.option("--method", required=True, type=Choice(list(OPTIMIZERS)),
               help="random (Optuna's random sampler, the control), ga (DEAP), cmaes (cma), tpe (Optuna).")
 @click.option("--budget", type=Number(limits.BUDGET), required=True,
               help=f"Candidates to evaluate in all, {limits.BUDGET}; a larger budget extends a finished run.")
@@ -681,9 +685,9 @@ def _names(known):
 @cli.command()
 @click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
               help="Campaign directory (resumed where it stopped).")
-@click.option("--families", default=None, callback=_names(("paper", "direction", "adaptive", "fall")),
+@click.option("--families", default=None, callback=_names(tuple(FAMILIES)),
               help="Families to optimise, comma-separated [default: all four].")
-@click.option("--methods", default=None, callback=_names(("random", "ga", "cmaes", "tpe")),
+@click.option("--methods", default=None, callback=_names(OPTIMIZERS),
               help="Methods, comma-separated [default: all four].")
 @click.option("--seeds", type=Number(limits.CAMPAIGN_SEEDS), default=5, show_default=True,
               help=f"Seeds (runs) of each family and method, {limits.CAMPAIGN_SEEDS}.")

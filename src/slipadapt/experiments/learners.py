@@ -144,7 +144,3 @@ def run_learners(out: Path, families=tuple(FAMILIES), methods=METHODS, seeds: in
     write_json(out / RESULT, summary)
     return summary
 
-
-def load_learners(out: Path) -> dict:
-    """The ``learners.json`` a campaign wrote in ``out``."""
-    return read_json(Path(out) / RESULT)

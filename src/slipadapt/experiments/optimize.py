@@ -49,7 +49,7 @@ from ..model.integrators import DEFAULT_INTEGRATOR, check_integrator
 from ..model.interpretation import Interpretation
 from ..model.params import SLIPParams
 from ..model.startset import StartSet
-from ..results.store import make_dir, read_json, write_json
+from ..results.store import make_dir, write_json
 from ..results.trials import TrialStore, distributions, quiet_optuna
 from .evaluate import Scores, score, score_part
 
@@ -319,7 +319,3 @@ def _score(candidates: list[dict], settings: Settings, executor, workers: int | 
         total = part if total is None else total + part
     return total
 
-
-def load_result(out: Path) -> dict:
-    """The summary a finished run wrote in ``out``."""
-    return read_json(Path(out) / RESULT)

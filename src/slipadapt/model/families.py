@@ -76,14 +76,6 @@ class Parameter:
             return value
         return limits.Range(f"parameter {self.name}", self.low, self.high, self.unit).check(value)
 
-    def describe(self) -> str:
-        """The parameter's space as text, for tables and ``--help``."""
-        if self.kind == "choice":
-            return " | ".join(self.choices)
-        scale = ", log scale" if self.kind == "log" else ""
-        unit = f" {self.unit}" if self.unit else ""
-        return f"[{self.low:g}, {self.high:g}]{unit}{scale}"
-
 
 @dataclass(frozen=True)
 class Family:
@@ -103,11 +95,6 @@ class Family:
     def dimension(self) -> int:
         """Number of parameters (coordinates of the unit-cube coding)."""
         return len(self.parameters)
-
-    @property
-    def choice_indices(self) -> tuple[int, ...]:
-        """Coordinates of the choice parameters."""
-        return tuple(i for i, p in enumerate(self.parameters) if p.kind == "choice")
 
     def decode(self, u) -> dict:
         """The candidate at unit-cube point ``u`` (length :attr:`dimension`)."""
