@@ -23,7 +23,8 @@ BELOW = {
     "study": {"experiments", "simulation", "results", "model", "errors"},
     "cli": {"study", "experiments", "simulation", "results", "model", "errors"},
 }
-READERS = {"study/report.py", "study/figures.py", "study/document.py"}
+READERS = {"study/report.py", "study/figures.py", "study/document.py", "study/report_dynamics.py",
+           "study/figures_dynamics.py"}
 """Modules that read stored results only: they may not reach a kernel, however indirectly."""
 
 

@@ -50,6 +50,14 @@ _EXPORTS: dict[str, str] = {
     "load_robustness": "results.robustness", "run_environment": "experiments.environment",
     "score": "experiments.evaluate", "success_on": "experiments.evaluate", "Settings": "experiments.optimize",
     "optimize": "experiments.optimize", "run_learners": "experiments.learners",
+    # dynamics: the apex return map, periodic gaits, viability (issue 15)
+    "StrideEnd": "model.status", "strides": "simulation.stride", "paper_energy": "simulation.stride",
+    "return_map": "experiments.returnmap", "orbits": "experiments.returnmap", "gait_map": "experiments.gaits",
+    "overlay": "experiments.gaits", "viability": "experiments.viability", "ReturnMap": "results.returnmap",
+    "FixedPoint": "results.returnmap", "GaitMap": "results.gaits", "load_gaits": "results.gaits",
+    "Viability": "results.viability", "load_viability": "results.viability",
+    "plot_return_map": "study.figures_dynamics", "plot_gait_maps": "study.figures_dynamics",
+    "plot_viability": "study.figures_dynamics",
     # the study
     "reproduce": "study.reproduce", "write_report": "study.report",
     "plot_baseline": "study.figures", "plot_rule_sweep": "study.figures", "plot_learning_map": "study.figures",

@@ -24,6 +24,8 @@ from .options import (
     Choice,
     Location,
     Number,
+    constant_options,
+    constants_from,
     emit,
     grid_from,
     grid_options,
@@ -503,10 +505,14 @@ def _plan_calibrate(grid, params, integrator: str, full: int) -> None:
 @click.option("--optimize", "with_optimize", is_flag=True,
               help="Also run (or resume) a short learner campaign: every family × every method, one seed of "
                    "60 candidates, judged on held-out starts (a few minutes; docs/learners.md).")
+@click.option("--dynamics", "with_dynamics", is_flag=True,
+              help="Also compute the apex return map's periodic gaits over (α, k), their overlay on Fig. 3 and "
+                   "viability kernels (about a minute; docs/dynamics.md).")
 @integrator_option
 @study_options
 @json_option
-def reproduce(out, skip_calibrate, with_search, with_robustness, with_optimize, integrator, as_json, **kw):
+def reproduce(out, skip_calibrate, with_search, with_robustness, with_optimize, with_dynamics, integrator, as_json,
+              **kw):
     """Reproduce the whole paper and write a report comparing every number (the main job)."""
     from ..model.conditions import READINGS, parse_readings
     from ..model.grid import Grid
@@ -526,8 +532,11 @@ def reproduce(out, skip_calibrate, with_search, with_robustness, with_optimize, 
     if with_optimize and (params != SLIPParams() or interp != DEFAULT or grid != Grid()):
         raise InputError("--optimize trains on the paper's grid under the default reading and constants; "
                          "run `slipadapt learners` for others")
+    if with_dynamics and not params.environment.is_default:
+        raise InputError("--dynamics maps the return map on flat ground without wear or load; leave out --ground, "
+                         "--wear and --load-after")
     timings = run(out, interp, params, grid, calibrate=not skip_calibrate, search=with_search, progress=True,
-                  integrator=integrator, robustness=with_robustness, optimize=with_optimize)
+                  integrator=integrator, robustness=with_robustness, optimize=with_optimize, dynamics=with_dynamics)
     emit(as_json, {"out": str(out), "seconds": timings, "report": str(out / "report.md")},
          "\n".join([f"  {k:<16} {v:8.1f} s" for k, v in timings.items()]
                    + [f"report: {out / 'report.md'} and {out / 'report.html'}"]))
@@ -714,3 +723,95 @@ def learners(out, families, methods, seeds, budget, workers, as_json):
                     f"not met; best {summary['best_held_out_both']:.2f}%"))
     lines.append(f"wrote {out}")
     emit(as_json, summary, "\n".join(lines))
+
+
+_energy_option = click.option(
+    "--energy", type=Number(limits.ENERGY), default=None,
+    help=f"Mechanical energy E = m·g·y + m·v²/2 at the apex, J, {limits.ENERGY} [default: the start state's, "
+         "1784.8 J for the paper's].")
+_exact_option = click.option(
+    "--integrator", type=Choice(["exact", "euler"]), default="exact", show_default=True,
+    help="exact: the continuous-time model, slopes from the variational equations; euler: the paper's 1-ms "
+         "Forward Euler, for contrast (its map jumps at the step grid; slopes are secants).")
+
+
+@cli.command()
+@click.option("--alpha", type=ALPHA, required=True, help=f"Attack angle α, degrees from the ground, {limits.ALPHA}.")
+@click.option("--stiffness", type=STIFFNESS, required=True, help=f"Leg stiffness k, N/m, {limits.STIFFNESS}.")
+@click.option("--samples", type=Number(limits.APEX_SAMPLES), default=1000, show_default=True,
+              help=f"Apex heights sampled, {limits.APEX_SAMPLES}.")
+@_energy_option
+@_exact_option
+@click.option("--out", type=Location(dir_okay=False, path_type=Path),
+              help="Draw the map to this .png, .pdf or .svg file.")
+@constant_options
+@json_option
+def returnmap(alpha, stiffness, samples, energy, integrator, out, as_json, **kw):
+    """The apex return map P(y) of one (α, k) and its periodic gaits, with their stability (issue 15)."""
+    from ..study import dynamics
+
+    rmap = dynamics.returnmap(alpha, stiffness, samples, energy, constants_from(kw), integrator, out)
+    lines = [f"return map α = {rmap.alpha_deg:g}°, k = {rmap.stiffness:g} N/m, E = {rmap.energy:.2f} J "
+             f"({rmap.integrator}): apex heights {rmap.touchdown_height:.4f}–{rmap.highest_apex:.4f} m, "
+             f"{len(rmap.heights)} samples"]
+    lines += [f"  {'stable' if f.stable else 'unstable'} gait y* = {f.apex_height:.10f} m, P′(y*) = {f.slope:.6f}, "
+              f"|P(y*) − y*| = {f.residual:.1e} m" for f in rmap.fixed_points] or ["  no periodic gait"]
+    lines += [f"  {n} samples fail: {label.replace('_', ' ')}" for label, n in rmap.failures().items()]
+    if out is not None:
+        lines.append(f"wrote {out}")
+    emit(as_json, rmap.summary(), "\n".join(lines))
+
+
+def _gait_grid_options(f):
+    from ..study.dynamics import GAIT_GRID
+
+    return grid_options(f, GAIT_GRID)
+
+
+@cli.command()
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
+              help="Directory for gaits.parquet, gaits.json, gaits.md and the figures.")
+@click.option("--samples", type=Number(limits.APEX_SAMPLES), default=100, show_default=True,
+              help=f"Apex heights sampled per (α, k), {limits.APEX_SAMPLES}.")
+@_energy_option
+@_gait_grid_options
+@constant_options
+@json_option
+def gaits(out, samples, energy, as_json, **kw):
+    """Periodic gaits over (α, k): how many, the stable one's height, |P′|, its basin; the overlay on Fig. 3."""
+    from ..study import dynamics
+
+    grid, params = grid_from(kw), constants_from(kw)
+    record = dynamics.gaits(out, grid, samples, energy, params, progress=True)
+    g = record["gaits"]
+    lines = [f"gaits over {grid.n_alpha} × {grid.n_stiffness} (α, k) at E = {g['energy']:.2f} J: "
+             f"{g['with_fixed_point']} with a periodic gait, {g['with_stable_gait']} with a stable one, "
+             f"the start in its basin at {g['start_in_basin']}"]
+    for name, part in record.get("overlay", {}).get("integrators", {}).items():
+        lines.append(f"  overlay on the 10-s map ({name}): {part['agree']} agree, {part['differ']} differ")
+    lines.append(f"wrote {out}")
+    emit(as_json, record, "\n".join(lines))
+
+
+@cli.command()
+@click.option("--stiffness", type=STIFFNESS, required=True, help=f"Leg stiffness k, N/m, {limits.STIFFNESS}.")
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
+              help="Directory for viability.parquet, viability.json and viability.png.")
+@_energy_option
+@click.option("--states", type=Number(limits.APEX_SAMPLES), default=200, show_default=True,
+              help=f"Apex-height cells of the state grid, {limits.APEX_SAMPLES}.")
+@click.option("--actions", type=Number(limits.APEX_SAMPLES), default=200, show_default=True,
+              help=f"Attack angles of the action grid, {limits.APEX_SAMPLES}.")
+@click.option("--alpha-min", type=ALPHA, default=20.0, show_default=True, help="Smallest attack angle, deg.")
+@click.option("--alpha-max", type=ALPHA, default=90.0, show_default=True, help="Largest attack angle, deg.")
+@constant_options
+@json_option
+def viability(stiffness, out, energy, states, actions, alpha_min, alpha_max, as_json, **kw):
+    """Viability over apex height × attack angle at one stiffness: transition map, kernel, measure (vibly)."""
+    from ..study import dynamics
+
+    s = dynamics.viability(out, stiffness, energy, constants_from(kw), states, actions, (alpha_min, alpha_max))
+    kernel = ", ".join(f"{lo:.3f}–{hi:.3f} m" for lo, hi in s["kernel_intervals"]) or "empty"
+    emit(as_json, s, f"viability k = {s['stiffness']:g} N/m, E = {s['energy']:.2f} J: kernel {kernel} "
+                     f"({s['kernel_share']:.1%} of the states), mean measure in it {s['mean_measure_in_kernel']:.3f}"
+                     f"\nwrote {out}")

@@ -87,10 +87,9 @@ def emit(as_json: bool, payload: dict, text: str) -> None:
     click.echo(dumps_json(payload) if as_json else text)
 
 
-def model_options(f):
-    """Options for the SLIPParams constants (defaults: the paper's, §2.1)."""
+def _constant_options() -> list:
     d = SLIPParams()
-    opts = [
+    return [
         click.option("--mass", type=Number(limits.MASS), default=d.mass, show_default=True,
                      help=f"Body mass m, kg, {limits.MASS}."),
         click.option("--rest-length", type=Number(limits.REST_LENGTH), default=d.rest_length, show_default=True,
@@ -106,15 +105,33 @@ def model_options(f):
         click.option("--height", "y0", type=Number(limits.HEIGHT), default=d.y0, show_default=True,
                      help=f"Start (apex) height, m, {limits.HEIGHT}."),
     ]
-    for opt in reversed(opts + environment_options):
+
+
+def model_options(f):
+    """Options for the SLIPParams constants (defaults: the paper's, §2.1) and the environment."""
+    for opt in reversed(_constant_options() + environment_options):
         f = opt(f)
     return f
 
 
+def constant_options(f):
+    """Options for the SLIPParams constants alone (flat ground, no wear or load), for the dynamics commands."""
+    for opt in reversed(_constant_options()):
+        f = opt(f)
+    return f
+
+
+_CONSTANTS = ("mass", "rest_length", "gravity", "dt", "duration", "vx0", "y0")
+
+
 def params_from(kw: dict) -> SLIPParams:
     environment = environment_from(kw)
-    return SLIPParams(**{k: kw.pop(k) for k in ("mass", "rest_length", "gravity", "dt", "duration", "vx0", "y0")},
-                      environment=environment)
+    return SLIPParams(**{k: kw.pop(k) for k in _CONSTANTS}, environment=environment)
+
+
+def constants_from(kw: dict) -> SLIPParams:
+    """The :class:`SLIPParams` of :func:`constant_options` (removed from ``kw``)."""
+    return SLIPParams(**{k: kw.pop(k) for k in _CONSTANTS})
 
 
 environment_options = [
@@ -163,9 +180,9 @@ def environment_from(kw: dict):
                        wear=kw.pop("wear"), load_after=kw.pop("load_after"), load=kw.pop("load") or 0.0)
 
 
-def grid_options(f):
-    """Options for the grid of starts (defaults: the paper's 40 × 40, §2.2)."""
-    d = Grid()
+def grid_options(f, d: Grid | None = None):
+    """Options for the grid of starts (defaults: ``d``, else the paper's 40 × 40, §2.2)."""
+    d = Grid() if d is None else d
     alpha, k, side = Number(limits.ALPHA), Number(limits.STIFFNESS), Number(limits.GRID_SIDE)
     opts = [
         click.option("--alpha-min", type=alpha, default=d.alpha_min, show_default=True,

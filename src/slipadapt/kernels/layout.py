@@ -89,3 +89,12 @@ G_HEIGHT = GROUND_FIELDS.index("height")  # H of a step or of each stair, m
 G_CELLS = GROUND_FIELDS.index("cells")  # number of rough segments
 G_TOP = GROUND_FIELDS.index("top")  # the highest the ground gets, m (inf for climbing stairs)
 G_CELL0 = len(GROUND_FIELDS)
+
+# Slots of a stride's record (kernels/stride.py): one apex to the next.
+S_APEX_Y = 0  # apex height of the next apex, m
+S_APEX_VX = 1  # forward speed there, m/s
+S_TIME = 2  # duration of the stride, s
+S_ADVANCE = 3  # forward distance of the stride, m
+S_SLOPE = 4  # d(next apex height)/d(apex height) along the given dvx/dy (exact only; NaN for Euler)
+S_STEPS = 5  # accepted stance integration steps (exact) or Euler steps
+N_STRIDE = 6

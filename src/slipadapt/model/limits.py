@@ -359,3 +359,11 @@ def n_steps(duration: float, dt: float) -> int:
 __all__ = ["Range", "parse_number", "shown", "physical_memory", "memory_cap", "check_memory", "check_steps",
            "check_trajectory", "check_first_episodes", "check_lifetimes", "check_workers",
            "check_starts_in_learning_range", "n_steps"]
+
+# ---------------------------------------------------------------- dynamics (issue 15)
+
+ENERGY = Range("energy E", 0.0, 1e9, "J", "the body's mechanical energy m·g·y + m·v²/2 at an apex; the paper's start "
+               "(y = 1 m, vx = 5 m/s, m = 80 kg) has 1784.8 J", lo_open=True)
+APEX_SAMPLES = Range("--samples", 2, 100_000, "", "apex heights sampled between touchdown height and the highest apex",
+                     integer=True)
+ORBIT_STRIDES = Range("--strides", 1, 100_000, "", "strides an orbit of the return map may take", integer=True)

@@ -67,3 +67,45 @@ _LIFETIME_MESSAGES = {
     LifetimeEnd.EXHAUSTED: "used every episode without reaching stable locomotion",
     LifetimeEnd.UNSUITABLE: "a parameter left its allowed range; the lifetime was terminated",
 }
+
+
+class StrideEnd(IntEnum):
+    """How one stride of the apex return map ended (issue 15; Seyfarth et al. 2002).
+
+    A stride runs from one apex (vy = 0) through flight, touchdown, stance
+    and lift-off to the next apex. Every code but ``APEX`` makes the map
+    undefined there (NaN).
+    """
+
+    APEX = 0
+    """The next apex was reached."""
+    FALL = 1
+    """The body reached the ground (y = 0) in stance."""
+    NO_TOUCHDOWN = 2
+    """The apex is at or below the touchdown height l0·sin α: the leg never touches down."""
+    LIFTOFF_DOWN = 3
+    """The body left the ground with vy ≤ 0, so it never reaches another apex."""
+    BACKWARDS = 4
+    """The body left the ground moving backwards (vx ≤ 0)."""
+    NO_LIFTOFF = 5
+    """The stance lasted longer than an episode (the duration of :class:`SLIPParams`) without lift-off."""
+
+    @property
+    def label(self) -> str:
+        """Short machine-readable label, e.g. ``"no_touchdown"``."""
+        return self.name.lower()
+
+    @property
+    def message(self) -> str:
+        """One sentence for people."""
+        return _STRIDE_MESSAGES[self]
+
+
+_STRIDE_MESSAGES = {
+    StrideEnd.APEX: "reached the next apex",
+    StrideEnd.FALL: "fell: the body reached the ground in stance",
+    StrideEnd.NO_TOUCHDOWN: "no touchdown: the apex is not above the touchdown height l0·sin α",
+    StrideEnd.LIFTOFF_DOWN: "lift-off with vy ≤ 0: the body never reaches another apex",
+    StrideEnd.BACKWARDS: "the body left the ground moving backwards (vx ≤ 0)",
+    StrideEnd.NO_LIFTOFF: "no lift-off within an episode's duration",
+}

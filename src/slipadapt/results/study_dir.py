@@ -14,6 +14,7 @@ FIGURES_DIR = "figures"
 SEARCH_DIR = "search-combined"
 ROBUSTNESS_DIR = "robustness"
 LEARNERS_DIR = "learners"
+DYNAMICS_DIR = "dynamics"
 
 REQUIRED_DIRS = (BASELINE_DIR, *SWEEP_DIRS.values(), COMBINE_DIR, FIG5_DIR)
 """The parts a report needs; calibration, timings and the search are optional."""

@@ -35,6 +35,7 @@ from ..results.study_dir import (
 )
 from ..results.sweep import load_sweep
 from .document import Heading, Image, Paragraph, Table, to_html, to_markdown
+from .report_dynamics import dynamics_section
 
 
 def _pct(v: float | None) -> str:
@@ -211,6 +212,7 @@ def build_report(out_dir: Path) -> list:
     b += _search_section(out, sweeps, base, comb, interp)
     b += _robustness_section(out)
     b += learners_section(out)
+    b += dynamics_section(out)
 
     if calibration:
         b += [Heading("Calibration: which reading reproduces the paper?"),

@@ -30,6 +30,7 @@ from ..results.study_dir import (
     BASELINE_DIR,
     CALIBRATE_DIR,
     COMBINE_DIR,
+    DYNAMICS_DIR,
     FIG5_DIR,
     LEARNERS_DIR,
     ROBUSTNESS_DIR,
@@ -48,7 +49,7 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
               params: SLIPParams | None = None, grid: Grid | None = None,
               calibrate: bool = True, search: bool = False, progress: bool = False,
               integrator: str = DEFAULT_INTEGRATOR, robustness: bool = False,
-              robustness_seeds: int = 10, optimize: bool = False) -> dict:
+              robustness_seeds: int = 10, optimize: bool = False, dynamics: bool = False) -> dict:
     """Run every part of the study into ``out_dir`` and write ``report.md``/``report.html``.
 
     ``robustness`` also runs (or resumes) the default robustness study (every
@@ -66,6 +67,11 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
     (:data:`QUICK_CAMPAIGN`: every family with every method, judged on
     held-out starts; :mod:`~slipadapt.experiments.learners`) into ``out_dir/learners``.
 
+    ``dynamics`` also computes the apex return map's periodic gaits over the
+    paper's box at 200 × 200, their overlay on the 10-s maps of ``grid``
+    under both integrators, and viability kernels
+    (:func:`~slipadapt.study.dynamics.dynamics`) into ``out_dir/dynamics``.
+
     Returns the seconds each part took (also stored in ``timings.json``).
     """
 
@@ -75,12 +81,12 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
     out_dir = Path(out_dir)
     with locked(out_dir):
         return _reproduce(out_dir, interp, params, grid, calibrate, search, progress, integrator, robustness,
-                          robustness_seeds, optimize)
+                          robustness_seeds, optimize, dynamics)
 
 
 def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: Grid, calibrate: bool,
                search: bool, progress: bool, integrator: str, robustness: bool = False,
-               robustness_seeds: int = 10, optimize: bool = False) -> dict:
+               robustness_seeds: int = 10, optimize: bool = False, dynamics: bool = False) -> dict:
     from .report import write_report
 
     timings: dict[str, float] = {}
@@ -129,6 +135,10 @@ def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: 
         from .jobs import learner_campaign
 
         timed("learners", lambda: learner_campaign(out_dir / LEARNERS_DIR, progress=progress, **QUICK_CAMPAIGN))
+    if dynamics:
+        from .dynamics import dynamics as run_dynamics
+
+        timed("dynamics", lambda: run_dynamics(out_dir / DYNAMICS_DIR, grid, params, progress=progress))
     write_json(out_dir / TIMINGS, timings)
     timed("report", lambda: write_report(out_dir))
     write_json(out_dir / TIMINGS, timings)
