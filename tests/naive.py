@@ -451,3 +451,87 @@ def naive_family_lifetime(alpha0, k0, name, values, interp, params):
         if not (interp.alpha_min <= alpha <= interp.alpha_max) or not (0.0 < k < math.inf):
             return "unsuitable", log
     return ("success" if stable and opt["success"] == "final_stable" else "exhausted"), log
+
+
+@dataclass
+class NaiveStride:
+    """One stride of the apex return map, from an independent polar-coordinate stance."""
+
+    end: str  # "apex", "fall", "no_touchdown", "liftoff_down", "backwards", "no_liftoff"
+    next_height: float = math.nan
+    next_speed: float = math.nan
+    time: float = math.nan
+    liftoff_vx: float = math.nan
+    liftoff_vy: float = math.nan
+
+
+def naive_stride(alpha_deg, k, y, energy, m=80.0, l0=1.0, g=9.81, t_max=10.0) -> NaiveStride:
+    """Apex (height y, energy E) to the next apex, the stance in polar coordinates about the foot.
+
+    The leg makes the angle θ with the +x axis (touchdown: θ = π − α, the foot
+    ahead of the body) and has length r; the stance obeys
+    r̈ = r·θ̇² − g·sin θ + (k/m)(l0 − r) and r·θ̈ = −2·ṙ·θ̇ − g·cos θ, solved
+    with ``solve_ivp`` (DOP853, rtol = atol = 1e-13); lift-off is r = l0
+    rising, a fall r·sin θ = 0.
+    """
+    vx = math.sqrt(2.0 * (energy / m - g * y))
+    alpha = math.radians(alpha_deg)
+    y_td = l0 * math.sin(alpha)
+    if not y > y_td:
+        return NaiveStride("no_touchdown")
+    t_fly = math.sqrt(2.0 * (y - y_td) / g)
+    vy = -g * t_fly
+    th = math.pi - alpha
+    er, et = (math.cos(th), math.sin(th)), (-math.sin(th), math.cos(th))
+    rdot = vx * er[0] + vy * er[1]
+    if rdot >= 0.0:
+        return NaiveStride("liftoff_down", time=t_fly)
+    w = k / m
+
+    def rhs(_, s):
+        r, theta, rd, thd = s
+        return [rd, thd, r * thd * thd - g * math.sin(theta) + w * (l0 - r),
+                (-2.0 * rd * thd - g * math.cos(theta)) / r]
+
+    def liftoff(_, s):
+        return s[0] - l0
+    liftoff.terminal, liftoff.direction = True, 1.0
+
+    def fall(_, s):
+        return s[0] * math.sin(s[1])
+    fall.terminal, fall.direction = True, -1.0
+
+    sol = solve_ivp(rhs, (0.0, t_max), [l0, th, rdot, (vx * et[0] + vy * et[1]) / l0], method="DOP853",
+                    rtol=1e-13, atol=1e-13, events=(liftoff, fall))
+    if sol.t_events[1].size:
+        return NaiveStride("fall", time=t_fly + float(sol.t_events[1][0]))
+    if not sol.t_events[0].size:
+        return NaiveStride("no_liftoff")
+    r, theta, rd, thd = sol.y_events[0][0]
+    t = t_fly + float(sol.t_events[0][0])
+    vx_lo = rd * math.cos(theta) - r * thd * math.sin(theta)
+    vy_lo = rd * math.sin(theta) + r * thd * math.cos(theta)
+    if vy_lo <= 0.0:
+        return NaiveStride("liftoff_down", time=t, liftoff_vx=vx_lo, liftoff_vy=vy_lo)
+    if vx_lo <= 0.0:
+        return NaiveStride("backwards", time=t, liftoff_vx=vx_lo, liftoff_vy=vy_lo)
+    return NaiveStride("apex", r * math.sin(theta) + vy_lo * vy_lo / (2.0 * g), vx_lo, t + vy_lo / g, vx_lo, vy_lo)
+
+
+def naive_viability_kernel(ok: np.ndarray, cell: np.ndarray) -> np.ndarray:
+    """The viability kernel of a cell transition map, by the definition, one state at a time.
+
+    ``ok[s, a]``: the stride from state s under action a succeeds, landing in
+    state ``cell[s, a]``. Start from every state; drop a state while no action
+    leads from it to a state still kept; stop when a full pass drops none.
+    """
+    n_states, n_actions = ok.shape
+    keep = [True] * n_states
+    changed = True
+    while changed:
+        changed = False
+        for s in range(n_states):
+            if keep[s] and not any(ok[s, a] and keep[cell[s, a]] for a in range(n_actions)):
+                keep[s] = False
+                changed = True
+    return np.array(keep)

@@ -802,8 +802,10 @@ def gaits(out, samples, energy, as_json, **kw):
               help=f"Apex-height cells of the state grid, {limits.APEX_SAMPLES}.")
 @click.option("--actions", type=Number(limits.APEX_SAMPLES), default=200, show_default=True,
               help=f"Attack angles of the action grid, {limits.APEX_SAMPLES}.")
-@click.option("--alpha-min", type=ALPHA, default=20.0, show_default=True, help="Smallest attack angle, deg.")
-@click.option("--alpha-max", type=ALPHA, default=90.0, show_default=True, help="Largest attack angle, deg.")
+@click.option("--alpha-min", type=ALPHA, default=20.0, show_default=True,
+              help=f"Smallest attack angle of the actions, deg, {limits.ALPHA}.")
+@click.option("--alpha-max", type=ALPHA, default=90.0, show_default=True,
+              help=f"Largest attack angle of the actions, deg, {limits.ALPHA}.")
 @constant_options
 @json_option
 def viability(stiffness, out, energy, states, actions, alpha_min, alpha_max, as_json, **kw):

@@ -116,27 +116,30 @@ def gaits(out: Path, grid: Grid = GAIT_GRID, samples: int | None = None, energy:
     start_energy = paper_energy(params)
     energy = start_energy if energy is None else energy
     with locked(out):
+        # Everything is computed before anything is written, so a refused run leaves nothing behind.
         gmap = gait_map(grid, samples, energy, params, progress=progress)
-        save_gaits(gmap, out)
-        record = {"gaits": gmap.summary(), "figures": dict(DYNAMICS_FIGURES),
+        record = {"gaits": gmap.summary(), "start_energy": abs(energy - start_energy) <= 1e-9 * start_energy,
                   "provenance": provenance(params=params, grid=grid, energy=energy, samples=samples)}
-        _save(plot_gait_maps(gmap), Path(out) / DYNAMICS_FIGURES["gait maps"])
-        if abs(energy - start_energy) <= 1e-9 * start_energy:
+        draw = {"gait maps": lambda: plot_gait_maps(gmap)}
+        if record["start_energy"]:
             small = gmap if overlay_grid == grid else gait_map(overlay_grid, samples, energy, params)
             maps = {name: baseline_map(overlay_grid, params, integrator=name) for name in (EULER, EXACT)}
             record["overlay"] = overlay(small, maps)
             record["overlay_gaits"] = small.summary()
-            _save(plot_overlay(gmap, record["overlay"]), Path(out) / DYNAMICS_FIGURES["overlay on Fig. 3"])
             paths = _paths(params, overlay_grid)
             record["paths"] = [dict(p, alpha=np.asarray(p["alpha"]).tolist(),
                                     stiffness=np.asarray(p["stiffness"]).tolist()) for p in paths]
-            _save(plot_paths_on_gaits(gmap, paths), Path(out) / DYNAMICS_FIGURES["learners' paths"])
-        else:
-            for name in ("overlay on Fig. 3", "learners' paths"):
-                record["figures"].pop(name)
-        example = returnmap(*RETURN_MAP_EXAMPLE, 1000, energy, params, EXACT)
-        record["example"] = {k: v for k, v in example.summary().items() if k not in ("samples", "reasons")}
-        _save(plot_return_map(example), Path(out) / DYNAMICS_FIGURES["return map"])
+            draw["overlay on Fig. 3"] = lambda: plot_overlay(gmap, record["overlay"])
+            draw["learners' paths"] = lambda: plot_paths_on_gaits(gmap, paths)
+        alpha, k = RETURN_MAP_EXAMPLE
+        if energy / (params.mass * params.gravity) > params.touchdown_height(alpha):
+            example = returnmap(alpha, k, 1000, energy, params, EXACT)
+            record["example"] = {k: v for k, v in example.summary().items() if k not in ("samples", "reasons")}
+            draw["return map"] = lambda: plot_return_map(example)
+        record["figures"] = {caption: name for caption, name in DYNAMICS_FIGURES.items() if caption in draw}
+        save_gaits(gmap, out)
+        for caption, name in record["figures"].items():
+            _save(draw[caption](), Path(out) / name)
         write_json(Path(out) / "gaits.json", record)
         write_bytes(Path(out) / "gaits.md", to_markdown(gait_blocks(record)).encode())
     return record

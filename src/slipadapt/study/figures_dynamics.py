@@ -35,12 +35,14 @@ def plot_return_map(rmap, orbit: np.ndarray | None = None, ax=None):
     for end, colour in FAILURE_COLOURS.items():
         bad = rmap.ends == int(end)
         if bad.any():
-            ax.scatter(y[bad], np.full(bad.sum(), lo), marker="|", s=60, color=colour, label=f"fails: {end.label.replace('_', ' ')}")
+            ax.scatter(y[bad], np.full(bad.sum(), lo), marker="|", s=60, color=colour,
+                       label=f"fails: {end.label.replace('_', ' ')}")
     if orbit is not None and len(orbit) > 1:
         xs = np.repeat(orbit[:-1], 2)
         ys = np.empty_like(xs)
         ys[0::2], ys[1::2] = orbit[:-1], orbit[1:]
-        ax.plot(np.append(xs, orbit[-1]), np.append(ys, orbit[-1]), color="tab:green", lw=0.7, alpha=0.8, label="orbit from the start")
+        ax.plot(np.append(xs, orbit[-1]), np.append(ys, orbit[-1]), color="tab:green", lw=0.7, alpha=0.8,
+                label="orbit from the start")
     for f in rmap.fixed_points:
         ax.plot(f.apex_height, f.apex_height, "o", ms=8, color="tab:blue",
                 mfc="tab:blue" if f.stable else "white",
@@ -55,10 +57,10 @@ def plot_return_map(rmap, orbit: np.ndarray | None = None, ax=None):
     return ax
 
 
-def _mesh(ax, gmap, values, label, cmap="viridis", **kw):
+def _mesh(ax, gmap, values, label, cmap="viridis", ticks=None, **kw):
     mesh = ax.pcolormesh(gmap.grid.alpha_deg, gmap.grid.stiffness, np.asarray(values, float).T, cmap=cmap,
                          shading="nearest", **kw)
-    ax.figure.colorbar(mesh, ax=ax, label=label)
+    ax.figure.colorbar(mesh, ax=ax, label=label, ticks=ticks)
     ax.set_xlabel("attack angle α (deg)")
     ax.set_ylabel("stiffness k (N/m)")
     return mesh
@@ -73,7 +75,7 @@ def plot_gait_maps(gmap):
 
     top = int(max(2, gmap.n_fixed.max()))
     _mesh(axes[0, 0], gmap, gmap.n_fixed, "fixed points", cmap=plt.get_cmap("Greys", top + 1),
-          norm=BoundaryNorm(np.arange(top + 2) - 0.5, top + 1))
+          norm=BoundaryNorm(np.arange(top + 2) - 0.5, top + 1), ticks=np.arange(top + 1))
     axes[0, 0].set_title("number of periodic gaits (fixed points of P)")
     _mesh(axes[0, 1], gmap, gmap.stable_height, "y* (m)")
     axes[0, 1].set_title("apex height of the stable gait")

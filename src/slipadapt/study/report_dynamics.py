@@ -38,13 +38,14 @@ def gait_blocks(record: dict, prefix: str = "") -> list:
     g = record["gaits"]
     grid = g["grid"]
     b = [Heading("Beyond the paper: why the J has its shape (apex return maps, periodic gaits, viability)"),
-         Paragraph(f"The apex return map y_(n+1) = P(y_n) of the exact model at the start's energy "
-                   f"E = {g['energy']:.1f} J (apex 1 m at 5 m/s, §2.1), over {grid['n_alpha']} × "
-                   f"{grid['n_stiffness']} (α, k) of the paper's box, {g['samples']} apex heights each. A periodic "
-                   f"gait is a fixed point y* = P(y*), self-stable when |P′(y*)| < 1 (Seyfarth et al. 2002). "
-                   f"Of the {g['cells']} (α, k), {_rate(g['with_fixed_point'], g['cells'])} have a periodic gait, "
-                   f"{_rate(g['with_stable_gait'], g['cells'])} a stable one, and from "
-                   f"{_rate(g['start_in_basin'], g['cells'])} the paper's start reaches it.")]
+         Paragraph(f"The apex return map y_(n+1) = P(y_n) of the exact model at E = {g['energy']:.1f} J"
+                   + (" (the start's: apex 1 m at 5 m/s, §2.1)" if record.get("start_energy") else "")
+                   + f", over {grid['n_alpha']} × {grid['n_stiffness']} (α, k), {g['samples']} apex heights "
+                   f"each. A periodic gait is a fixed point y* = P(y*), self-stable when |P′(y*)| < 1 (Seyfarth "
+                   f"et al. 2002). Of the {g['cells']} (α, k), {_rate(g['with_fixed_point'], g['cells'])} have a "
+                   f"periodic gait, {_rate(g['with_stable_gait'], g['cells'])} a stable one, and from "
+                   f"{_rate(g['start_in_basin'], g['cells'])} an apex at y0 = {g['start_height']:g} m reaches "
+                   "it.")]
     ex = record.get("example")
     if ex:
         pts = "; ".join(f"y* = {f['apex_height']:.4f} m, P′ = {f['slope']:.3f} "
