@@ -29,7 +29,7 @@ from ..model.params import SLIPParams, check_alpha, check_stiffness
 from ..model.status import StrideEnd
 from ..results.provenance import provenance
 from ..results.returnmap import FixedPoint, ReturnMap
-from ..simulation.stride import apex_range, check_energy, paper_energy, strides
+from ..simulation.stride import apex_range, check_energy, check_inputs, paper_energy, strides
 
 EULER_SECANT = 0.005
 """Half-width (m) of the secant that stands for P′ under Euler, whose map jumps wherever a phase event
@@ -203,8 +203,10 @@ def orbits(alpha, stiffness, start_height, energy: float, params: SLIPParams, in
     once it comes within :data:`TARGET_TOL` of it.
     """
     max_strides = limits.ORBIT_STRIDES.check(max_strides, "strides")
+    energy = check_energy(energy)
     a, k, y, goal = (np.array(v, float).ravel() for v in np.broadcast_arrays(
         alpha, stiffness, start_height, np.nan if target is None else target))
+    check_inputs(a, k, y)
     n = y.size
     state = np.full(n, ORBIT_RUNNING, dtype=object)
     count = np.zeros(n, np.int64)

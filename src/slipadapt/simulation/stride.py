@@ -21,7 +21,7 @@ from ..model import limits
 from ..model.integrators import EXACT, EXACT_CODE, INTEGRATORS, check_integrator
 from ..model.params import SLIPParams, check_alpha, check_stiffness
 
-__all__ = ["Strides", "paper_energy", "apex_speed", "apex_range", "check_energy", "strides"]
+__all__ = ["Strides", "paper_energy", "apex_speed", "apex_range", "check_energy", "check_inputs", "strides"]
 
 
 def paper_energy(params: SLIPParams | None = None) -> float:
@@ -52,6 +52,20 @@ def apex_range(alpha_deg: float, energy: float, params: SLIPParams) -> tuple[flo
         raise InputError(f"energy {energy:g} J is too low to reach touchdown at alpha = {alpha_deg:g} deg: "
                          f"the highest apex, {y_max:.4g} m, is not above l0·sin(alpha) = {y_td:.4g} m")
     return y_td, y_max
+
+
+def check_inputs(alpha_deg, stiffness, heights) -> None:
+    """Raise :class:`InputError` for the first attack angle (°) or stiffness (N/m) out of range, or a
+    non-finite apex height (m); arrays of any shape."""
+    a, k, y = (np.asarray(v, float).ravel() for v in (alpha_deg, stiffness, heights))
+    bad_a = ~(np.isfinite(a) & (a > limits.ALPHA.lo) & (a < limits.ALPHA.hi))
+    if bad_a.any():
+        check_alpha(a[bad_a][0])
+    bad_k = ~(np.isfinite(k) & (k > limits.STIFFNESS.lo) & (k <= limits.STIFFNESS.hi))
+    if bad_k.any():
+        check_stiffness(k[bad_k][0])
+    if not np.all(np.isfinite(y)):
+        raise InputError("apex heights must be finite")
 
 
 @dataclass(frozen=True)
@@ -100,12 +114,7 @@ def strides(alpha_deg, stiffness, heights, energy: float, params: SLIPParams | N
     shape = y.shape
     a, k, y = (np.ascontiguousarray(v, dtype=np.float64).ravel() for v in (a, k, y))
     if check:
-        for v in np.unique(a):
-            check_alpha(v)
-        for v in np.unique(k):
-            check_stiffness(v)
-        if not np.all(np.isfinite(y)):
-            raise InputError("apex heights must be finite")
+        check_inputs(a, k, y)
     vx = apex_speed(y, energy, params)
     with np.errstate(divide="ignore"):
         dvx = np.where(vx > 0, -params.gravity / np.where(vx > 0, vx, 1.0), -math.inf)
