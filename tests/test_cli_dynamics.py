@@ -60,6 +60,10 @@ def test_the_section_says_when_it_was_not_run(tmp_path):
     (["returnmap", "--alpha", "inf", "--stiffness", "20000"], "--alpha"),
     (["returnmap", "--alpha", "68", "--stiffness", "20000", "--samples", "1"], "--samples"),
     (["returnmap", "--alpha", "68", "--stiffness", "20000", "--out", "OUT.txt"], ".png, .pdf or .svg"),
+    (["returnmap", "--alpha", "68", "--stiffness", "20000", "--energy", "1e9", "--mass", "1e-3", "--gravity", "1e-3",
+      "--rest-length", "1e-3", "--height", "1e-3"], "over m·g·l0"),
+    (["returnmap", "--alpha", "68", "--stiffness", "20000", "--mass", "1e5", "--height", "100", "--gravity", "1e3",
+      "--speed", "100"], "the start state's energy"),
     (["gaits", "--out", "OUT", "--n-alpha", "0"], "--n-alpha"),
     (["gaits", "--out", "OUT", "--alpha-min", "80", "--alpha-max", "30"], "maxima must not be below"),
     (["gaits", "--out", "OUT", "--energy", "700", "--alpha-min", "80", "--n-alpha", "2", "--n-stiffness", "2"],
@@ -86,6 +90,7 @@ def test_reproduce_with_dynamics(tmp_path):
     record = json.loads((out / "dynamics" / "gaits.json").read_text())
     assert record["gaits"]["cells"] == 40000
     assert record["overlay"]["integrators"]["exact"]["counts"]["differ: unexplained"] == 0
+    assert "Every difference explained" in (out / "dynamics" / "gaits.md").read_text()
     report = (out / "report.md").read_text()
     assert "why the J has its shape" in report and "dynamics/overlay.png" in report
     assert sorted(p.name for p in (out / "dynamics").glob("viability-k*")) == [

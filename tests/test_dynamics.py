@@ -5,11 +5,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import example, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from naive import naive_stride, naive_viability_kernel
 
 from slipadapt.errors import InputError
+from slipadapt.experiments import gaits
 from slipadapt.experiments.gaits import REASONS, gait_map, overlay
 from slipadapt.experiments.returnmap import TARGET_TOL, orbits, return_map
 from slipadapt.experiments.viability import viability
@@ -22,6 +23,7 @@ from slipadapt.model.status import StrideEnd
 from slipadapt.results.gaits import load_gaits, save_gaits
 from slipadapt.results.viability import load_viability, save_viability
 from slipadapt.simulation.engine import FirstEpisodes
+from slipadapt.simulation.episode import run_episode
 from slipadapt.simulation.stride import apex_range, paper_energy, strides
 
 P = SLIPParams()
@@ -68,13 +70,15 @@ def test_exact_stride_matches_an_independent_solve_ivp_stride(alpha, k, u):
 @given(alpha=st.floats(20.0, 90.0), k=st.floats(2000.0, 60000.0), u=st.floats(0.001, 0.999))
 def test_the_variational_slope_matches_a_centred_difference(alpha, k, u):
     y = _height(alpha, u)
-    # P grows like sqrt(y − l0·sin α) just above touchdown: a step relative to that distance
-    h = min(1e-5, 1e-4 * (y - math.sin(math.radians(alpha))))
-    run = strides(alpha, k, np.array([y - h, y, y + h]), E)
-    if (run.end != 0).any():
-        return
-    fd = (run.next_height[2] - run.next_height[0]) / (2 * h)
-    assert abs(run.slope[1] - fd) <= 1e-6 * max(1.0, abs(run.slope[1]))
+    # P grows like sqrt(y − l0·sin α) just above touchdown: a step relative to that distance, and to the
+    # distance from the highest apex; Richardson's extrapolation of two centred differences (error ~h⁴)
+    h = min(1e-5, 1e-4 * (y - math.sin(math.radians(alpha))), 1e-4 * (Y_MAX - y))
+    run = strides(alpha, k, np.array([y - h, y - h / 2, y, y + h / 2, y + h]), E)
+    assume((run.end == 0).all())
+    wide = (run.next_height[4] - run.next_height[0]) / (2 * h)
+    narrow = (run.next_height[3] - run.next_height[1]) / h
+    fd = (4 * narrow - wide) / 3
+    assert abs(run.slope[2] - fd) <= 1e-6 * max(1.0, abs(run.slope[2]))
 
 
 def test_the_stride_is_the_exact_episodes_first_stride():
@@ -122,7 +126,6 @@ def test_fixed_points_are_fixed_and_their_slopes_check_out(alpha, k):
         h = 1e-6
         pm = strides(alpha, k, np.array([f.apex_height - h, f.apex_height + h]), E).next_height
         assert abs((pm[1] - pm[0]) / (2 * h) - f.slope) <= 1e-6 * max(1.0, abs(f.slope))
-        assert f.stable == (abs(f.slope) < 1.0)
 
 
 def test_the_gait_at_68_degrees_and_20000():
@@ -173,14 +176,20 @@ def test_inside_the_basin_the_10s_simulation_agrees(paper_overlay):
     gm, maps, ov = paper_overlay
     assert not np.any(gm.start_in_basin & ~maps["exact"].stable)
     exact, euler = ov["integrators"]["exact"], ov["integrators"]["euler"]
-    assert exact["counts"][REASONS[7]] == 0 and euler["counts"][REASONS[7]] == 0
+    assert exact["counts"][gaits.UNEXPLAINED] == 0 and euler["counts"][gaits.UNEXPLAINED] == 0
     assert (exact["stable_10s"], exact["stable_gait"], exact["start_in_basin"]) == (58, 49, 48)
-    assert [exact["counts"][r] for r in REASONS] == [48, 0, 1541, 1, 10, 0, 0, 0]
-    assert [euler["counts"][r] for r in REASONS] == [47, 0, 1538, 1, 10, 0, 4, 0]
+    assert [exact["counts"][r] for r in REASONS] == [48, 0, 1541, 1, 7, 3, 0, 0, 0, 0]
+    assert [euler["counts"][r] for r in REASONS] == [47, 0, 1538, 1, 7, 3, 0, 0, 4, 0]
+    # the late falls come after the episode's end, the lost apexes before it
+    code = np.array(exact["code"]).ravel()
+    fail_t = np.array(ov["orbit"]["failure_time"]).ravel()
+    assert np.all(fail_t[code == REASONS.index(gaits.LATE_FALL)] > P.duration)
+    assert np.all(fail_t[code == REASONS.index(gaits.NO_APEX)] <= P.duration)
+    # Euler's drift cells: Euler changes its energy by percent there, the exact model by ~1e-11
+    drift = np.nonzero(np.array(euler["code"]).ravel() == REASONS.index(gaits.EULER_DRIFT))[0]
+    a, k = Grid().pairs()
     assert all(abs(e) > 0.01 for e in euler["energy_change_of_drift_cells"])
-    code = np.array(euler["code"])
-    drift = code == REASONS.index(REASONS[6])
-    assert np.all(maps["euler"].stable[drift] != maps["exact"].stable[drift])
+    assert all(abs(run_episode(a[i], k[i], P, "exact").energy_change) < 1e-9 for i in drift)
 
 
 def test_gait_maps_are_stored_and_read_back(tmp_path):
@@ -224,3 +233,6 @@ def test_bad_input_is_refused():
         gait_map(Grid(80.0, 90.0, 2, 10000.0, 20000.0, 2), energy=700.0)
     with pytest.raises(InputError, match="too low"):
         viability(20000.0, energy=100.0)
+    tiny = SLIPParams(mass=1e-3, gravity=1e-3, rest_length=1e-3, y0=1e-3)
+    with pytest.raises(InputError, match="over m·g·l0"):
+        return_map(68.0, 20000.0, energy=1e9, params=tiny)

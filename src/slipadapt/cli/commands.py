@@ -754,8 +754,9 @@ def returnmap(alpha, stiffness, samples, energy, integrator, out, as_json, **kw)
     lines = [f"return map α = {rmap.alpha_deg:g}°, k = {rmap.stiffness:g} N/m, E = {rmap.energy:.2f} J "
              f"({rmap.integrator}): apex heights {rmap.touchdown_height:.4f}–{rmap.highest_apex:.4f} m, "
              f"{len(rmap.heights)} samples"]
-    lines += [f"  {'stable' if f.stable else 'unstable'} gait y* = {f.apex_height:.10f} m, P′(y*) = {f.slope:.6f}, "
-              f"|P(y*) − y*| = {f.residual:.1e} m" for f in rmap.fixed_points] or ["  no periodic gait"]
+    lines += [f"  {'stable' if f.stable else 'unstable' if f.slope == f.slope else 'unknown stability:'} gait "
+              f"y* = {f.apex_height:.10f} m, P′(y*) = {f.slope:.6f}, |P(y*) − y*| = {f.residual:.1e} m"
+              for f in rmap.fixed_points] or ["  no periodic gait"]
     lines += [f"  {n} samples fail: {label.replace('_', ' ')}" for label, n in rmap.failures().items()]
     if out is not None:
         lines.append(f"wrote {out}")

@@ -22,8 +22,16 @@ from ..model.integrators import EXACT
 from ..model.params import SLIPParams
 from ..results.gaits import GaitMap
 from ..results.provenance import provenance
-from ..simulation.stride import check_energy, paper_energy, strides
-from .returnmap import ORBIT_FAILED, cell_edges, find_fixed_points, orbits, sample_heights
+from ..simulation.stride import default_energy, strides
+from .returnmap import (
+    ORBIT_ELSEWHERE,
+    ORBIT_FAILED,
+    ORBIT_RUNNING,
+    cell_edges,
+    find_fixed_points,
+    orbits,
+    sample_heights,
+)
 
 GAIT_SAMPLES = 100
 """Apex heights sampled per (α, k) by default."""
@@ -48,7 +56,7 @@ def gait_map(grid: Grid, samples: int = GAIT_SAMPLES, energy: float | None = Non
     from tqdm import tqdm
 
     params = SLIPParams() if params is None else params
-    energy = check_energy(paper_energy(params) if energy is None else energy)
+    energy = default_energy(energy, params)
     start = params.y0 if start_height is None else float(start_height)
     alphas, ks = grid.alpha_deg, grid.stiffness
     low_all, high = _reach(alphas, energy, params)
@@ -92,23 +100,29 @@ def gait_map(grid: Grid, samples: int = GAIT_SAMPLES, energy: float | None = Non
         stable_slope[i, c] = roots.slope[stable][first]
         basin[i, c] = size[first]
         fraction[i, c] = size[first] / (high - low)
-        from_start = orbits(alphas[i], ks[c], start, energy, params, EXACT, max_strides=max_strides,
-                            target=target[first])
-        in_basin[i, c] = from_start.converged
+        if low < start < high:
+            from_start = orbits(alphas[i], ks[c], start, energy, params, EXACT, max_strides=max_strides,
+                                target=target[first])
+            in_basin[i, c] = from_start.converged
     return GaitMap(grid, energy, samples, start, n_fixed, n_stable, stable_height, stable_slope, basin, fraction,
                    in_basin, EXACT, params, provenance(params=params, grid=grid, integrator=EXACT, energy=energy))
 
 
 AGREE_REACHED = "agree: a stable gait, and the start reaches it"
-AGREE_TRANSIENT = "agree: a stable gait; the start does not reach it but is still up at 10 s"
-AGREE_NONE = "agree: no stable gait, and the start falls within 10 s"
+AGREE_TRANSIENT = "agree: a stable gait; the start does not reach it but is still up at the episode's end"
+AGREE_NONE = "agree: no stable gait, and the start falls within the episode"
 OUTSIDE_BASIN = "differ: a stable gait, but the start lies outside its basin"
-LATE_FALL = "differ: no stable gait, but the start's fall comes after 10 s"
+LATE_FALL = "differ: no stable gait, and the start's orbit fails only after the episode's end"
+NO_APEX = ("differ: no stable gait; the start's orbit loses its forward apex (backwards or downward lift-off) "
+           "within the episode, but the body is still up at its end")
+MISSED = "differ: no stable gait found, but the start's orbit settles at a gait between two samples"
 NO_END = "differ: no stable gait found, and the start's orbit neither fails nor settles"
 EULER_DRIFT = "differ: Euler's verdict is not the exact model's (Euler's energy drift)"
 UNEXPLAINED = "differ: unexplained"
-REASONS = (AGREE_REACHED, AGREE_TRANSIENT, AGREE_NONE, OUTSIDE_BASIN, LATE_FALL, NO_END, EULER_DRIFT, UNEXPLAINED)
-"""Every verdict of :func:`overlay`, in the order of its codes."""
+REASONS = (AGREE_REACHED, AGREE_TRANSIENT, AGREE_NONE, OUTSIDE_BASIN, LATE_FALL, NO_APEX, MISSED, NO_END,
+           EULER_DRIFT, UNEXPLAINED)
+"""Every verdict of :func:`overlay`, in the order of its codes; those from ``OUTSIDE_BASIN`` on are
+disagreements."""
 
 
 def overlay(gmap: GaitMap, baselines: dict, max_strides: int = BASIN_STRIDES) -> dict:
@@ -116,11 +130,12 @@ def overlay(gmap: GaitMap, baselines: dict, max_strides: int = BASIN_STRIDES) ->
 
     ``gmap`` and every baseline (:class:`~slipadapt.results.baseline.BaselineMap`,
     by integrator; ``exact`` must be among them) share one grid. The paper's
-    start is an apex, so under ``exact`` a 10-s episode is the orbit of the
-    map from it; each cell gets one of :data:`REASONS` from whether a stable
-    gait exists, whether the start's orbit reaches it, and the episode's
-    verdict. Euler's verdicts that differ from the exact model's are put
-    down to Euler's energy drift, and the relative energy change of those
+    start is an apex, so under ``exact`` an episode is the orbit of the map
+    from it until a fall or the episode's end (``params.duration``, 10 s);
+    each cell gets one of :data:`REASONS` from whether a stable gait exists,
+    whether the start's orbit reaches it, and the episode's verdict. Euler's
+    verdicts that differ from the exact model's are put down to Euler's
+    energy drift, and the relative energy change of those
     Euler episodes is measured to show it.
     """
     from ..simulation.episode import run_episode
@@ -145,8 +160,12 @@ def overlay(gmap: GaitMap, baselines: dict, max_strides: int = BASIN_STRIDES) ->
         code[gait & up & ~reached] = REASONS.index(AGREE_TRANSIENT)
         code[~gait & ~up] = REASONS.index(AGREE_NONE)
         code[gait & ~up & ~reached] = REASONS.index(OUTSIDE_BASIN)
-        code[~gait & up & (start.state == ORBIT_FAILED)] = REASONS.index(LATE_FALL)
-        code[~gait & up & (start.state != ORBIT_FAILED)] = REASONS.index(NO_END)
+        failed = start.state == ORBIT_FAILED
+        late = start.failure_time > params.duration
+        code[~gait & up & failed & late] = REASONS.index(LATE_FALL)
+        code[~gait & up & failed & ~late] = REASONS.index(NO_APEX)
+        code[~gait & up & (start.state == ORBIT_ELSEWHERE)] = REASONS.index(MISSED)
+        code[~gait & up & (start.state == ORBIT_RUNNING)] = REASONS.index(NO_END)
         differs = code >= REASONS.index(OUTSIDE_BASIN)
         if name != EXACT:
             code[differs & (up != exact_up)] = REASONS.index(EULER_DRIFT)

@@ -29,11 +29,13 @@ from ..model.params import SLIPParams, check_alpha, check_stiffness
 from ..model.status import StrideEnd
 from ..results.provenance import provenance
 from ..results.returnmap import FixedPoint, ReturnMap
-from ..simulation.stride import apex_range, check_energy, check_inputs, paper_energy, strides
+from ..simulation.stride import apex_range, check_energy, check_inputs, default_energy, strides
 
 EULER_SECANT = 0.005
 """Half-width (m) of the secant that stands for P′ under Euler, whose map jumps wherever a phase event
-moves by one 1-ms step (jumps of ~1 mm; between them its local slope is not the map's)."""
+moves by one 1-ms step (jumps of ~1 mm; between them its local slope is not the map's); narrower where
+the gait lies closer than twice this to the touchdown height. Near a steep P′ the secant's value, and so
+the stability it implies, depends on this width."""
 
 FIXED_POINT_TOL = 1e-10
 """A root under Euler counts as a fixed point only where |P(y*) − y*| ≤ this (m); others straddle a jump."""
@@ -106,16 +108,21 @@ def find_fixed_points(alpha, stiffness, heights, next_heights, energy: float, pa
         return strides(alpha, k, y, energy, params, integrator, check=False).next_height - y
 
     res = elementwise.find_root(residual, (lo, hi), args=(a, k), tolerances=_TOLERANCES)
-    y = np.where(lo_f[cell, j] == 0, lo, res.x)
-    keep = np.isfinite(y)
+    exact_zero = lo_f[cell, j] == 0
+    y = np.where(exact_zero, lo, res.x)
+    keep = np.isfinite(y) & (exact_zero | res.success)
     cell, a, k, y = cell[keep], a[keep], k[keep], y[keep]
+    # a sample where P(y) − y is exactly 0 closes one bracket and opens the next: count it once
+    first = np.r_[True, (cell[1:] != cell[:-1]) | (y[1:] != y[:-1])]
+    cell, a, k, y = cell[first], a[first], k[first], y[first]
     at = strides(a, k, y, energy, params, integrator, check=False)
     residual = np.abs(at.next_height - y)
     if integrator == EULER:
         # A sign change across one of the map's jumps is no fixed point: P(y) = y nowhere in the bracket.
         real = residual <= FIXED_POINT_TOL
         cell, a, k, y, residual = cell[real], a[real], k[real], y[real], residual[real]
-        h = EULER_SECANT
+        # the secant stays above the touchdown height, where the map is defined
+        h = np.minimum(EULER_SECANT, 0.5 * (y - params.rest_length * np.sin(np.radians(a))))
         up = strides(a, k, y + h, energy, params, integrator, check=False).next_height
         down = strides(a, k, y - h, energy, params, integrator, check=False).next_height
         slope = (up - down) / (2 * h)
@@ -135,7 +142,7 @@ def return_map(alpha_deg: float, stiffness: float, samples: int = 1000, energy: 
     params = SLIPParams() if params is None else params
     alpha_deg, stiffness = check_alpha(alpha_deg), check_stiffness(stiffness)
     integrator = check_integrator(integrator)
-    energy = check_energy(paper_energy(params) if energy is None else energy)
+    energy = default_energy(energy, params)
     y_td, y_max = apex_range(alpha_deg, energy, params)
     y = sample_heights(y_td, y_max, samples)[None, :]
     run = strides(alpha_deg, stiffness, y, energy, params, integrator, check=False)
@@ -203,7 +210,7 @@ def orbits(alpha, stiffness, start_height, energy: float, params: SLIPParams, in
     once it comes within :data:`TARGET_TOL` of it.
     """
     max_strides = limits.ORBIT_STRIDES.check(max_strides, "strides")
-    energy = check_energy(energy)
+    energy = check_energy(energy, params)
     a, k, y, goal = (np.array(v, float).ravel() for v in np.broadcast_arrays(
         alpha, stiffness, start_height, np.nan if target is None else target))
     check_inputs(a, k, y)

@@ -19,7 +19,7 @@ from ..model.params import SLIPParams, check_alpha, check_stiffness
 from ..model.status import StrideEnd
 from ..results.provenance import provenance
 from ..results.viability import Viability
-from ..simulation.stride import check_energy, paper_energy, strides
+from ..simulation.stride import default_energy, strides
 
 VIABILITY_STATES = 200
 VIABILITY_ACTIONS = 200
@@ -33,7 +33,7 @@ def viability(stiffness: float, energy: float | None = None, params: SLIPParams 
     """The transition map, viable set and kernel at stiffness ``stiffness`` (N/m) and energy ``energy`` (J)."""
     params = SLIPParams() if params is None else params
     stiffness = check_stiffness(stiffness)
-    energy = check_energy(paper_energy(params) if energy is None else energy)
+    energy = default_energy(energy, params)
     states = limits.APEX_SAMPLES.check(states, "states")
     actions = limits.APEX_SAMPLES.check(actions, "actions")
     lo, hi = (check_alpha(a) for a in alpha_range)

@@ -366,4 +366,6 @@ ENERGY = Range("energy E", 0.0, 1e9, "J", "the body's mechanical energy m·g·y 
                "(y = 1 m, vx = 5 m/s, m = 80 kg) has 1784.8 J", lo_open=True)
 APEX_SAMPLES = Range("--samples", 2, 100_000, "", "apex heights sampled between touchdown height and the highest apex",
                      integer=True)
+APEX_SCALE = Range("E/(m·g·l0)", 0.0, 1e4, "", "the highest apex in leg lengths; beyond 10,000 the stride's "
+                   "positions lose the precision its events need", lo_open=True)
 ORBIT_STRIDES = Range("max_strides", 1, 100_000, "", "strides an orbit of the return map may take", integer=True)

@@ -43,7 +43,8 @@ class GaitMap:
     basin_fraction : numpy.ndarray
         The basin as a share of the apex heights that allow a stride (0 … 1).
     start_in_basin : numpy.ndarray of bool
-        Whether the sample cell holding ``start_height`` lies in the basin.
+        Whether the orbit from an apex at ``start_height`` reaches the stable gait (False where that
+        apex is not below the highest apex E/(m·g)).
     integrator : str
     params : SLIPParams
     metadata : dict

@@ -25,7 +25,8 @@ class FixedPoint:
         P′(y*): from the variational equations under ``exact``, a secant over
         ±:data:`~slipadapt.experiments.returnmap.EULER_SECANT` under Euler.
     stable : bool
-        |P′(y*)| < 1: a small error in apex height shrinks from stride to stride.
+        |P′(y*)| < 1: a small error in apex height shrinks from stride to stride (False where the
+        slope is unknown, NaN).
     residual : float
         |P(y*) − y*|, m.
     """
@@ -36,9 +37,9 @@ class FixedPoint:
     residual: float
 
     def to_dict(self) -> dict:
-        """JSON form: apex_height, slope, stable, residual."""
-        return {"apex_height": self.apex_height, "slope": self.slope, "stable": self.stable,
-                "residual": self.residual}
+        """JSON form: apex_height, slope (null where unknown), stable, residual."""
+        return {"apex_height": self.apex_height, "slope": self.slope if np.isfinite(self.slope) else None,
+                "stable": self.stable, "residual": self.residual}
 
 
 @dataclass(frozen=True)

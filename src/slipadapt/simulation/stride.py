@@ -14,14 +14,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, SlipadaptError
 from ..kernels.layout import N_STRIDE, S_ADVANCE, S_APEX_VX, S_APEX_Y, S_SLOPE, S_STEPS, S_TIME
 from ..kernels.stride import stride_batch
 from ..model import limits
 from ..model.integrators import EXACT, EXACT_CODE, INTEGRATORS, check_integrator
 from ..model.params import SLIPParams, check_alpha, check_stiffness
+from ..model.status import StrideEnd
 
-__all__ = ["Strides", "paper_energy", "apex_speed", "apex_range", "check_energy", "check_inputs", "strides"]
+__all__ = ["Strides", "paper_energy", "apex_speed", "apex_range", "check_energy", "default_energy", "check_inputs",
+           "strides"]
 
 
 def paper_energy(params: SLIPParams | None = None) -> float:
@@ -30,9 +32,21 @@ def paper_energy(params: SLIPParams | None = None) -> float:
     return p.mass * (p.gravity * p.y0 + 0.5 * (p.vx0 * p.vx0 + p.vy0 * p.vy0))
 
 
-def check_energy(energy: float) -> float:
-    """Validate a mechanical energy in J (:data:`~slipadapt.model.limits.ENERGY`)."""
-    return limits.ENERGY.check(energy)
+def check_energy(energy: float, params: SLIPParams | None = None, what: str = "energy E") -> float:
+    """Validate a mechanical energy in J (:data:`~slipadapt.model.limits.ENERGY`) and, with ``params``, its
+    scale: the highest apex E/(m·g) at most :data:`~slipadapt.model.limits.APEX_SCALE` leg lengths."""
+    energy = limits.ENERGY.check(energy, what)
+    if params is not None:
+        limits.APEX_SCALE.check(energy / (params.mass * params.gravity * params.rest_length),
+                                f"{what} over m·g·l0")
+    return energy
+
+
+def default_energy(energy: float | None, params: SLIPParams) -> float:
+    """``energy`` (J), or the start state's where it is None, checked with :func:`check_energy`."""
+    if energy is None:
+        return check_energy(paper_energy(params), params, "the start state's energy m·g·y0 + m·v0²/2")
+    return check_energy(energy, params)
 
 
 def apex_speed(heights, energy: float, params: SLIPParams) -> np.ndarray:
@@ -108,7 +122,7 @@ def strides(alpha_deg, stiffness, heights, energy: float, params: SLIPParams | N
     """
     params = SLIPParams() if params is None else params
     integrator = check_integrator(integrator)
-    energy = check_energy(energy)
+    energy = check_energy(energy, params)
     a, k, y = np.broadcast_arrays(np.asarray(alpha_deg, float), np.asarray(stiffness, float),
                                   np.asarray(heights, float))
     shape = y.shape
@@ -118,9 +132,12 @@ def strides(alpha_deg, stiffness, heights, energy: float, params: SLIPParams | N
     vx = apex_speed(y, energy, params)
     with np.errstate(divide="ignore"):
         dvx = np.where(vx > 0, -params.gravity / np.where(vx > 0, vx, 1.0), -math.inf)
-    codes = np.empty(y.size, np.int64)
-    out = np.empty((y.size, N_STRIDE))
+    codes = np.full(y.size, -1, np.int64)
+    out = np.full((y.size, N_STRIDE), np.nan)
     stride_batch(INTEGRATORS[integrator].code == EXACT_CODE, a, k, y, vx, dvx, params.as_array(), codes, out)
+    if not np.all((codes >= 0) & (codes < len(StrideEnd))):
+        raise SlipadaptError("a stride could not be computed for these constants (its kernel stopped); "
+                             "please report it with the command that caused it")
     return Strides(y.reshape(shape), out[:, S_APEX_Y].reshape(shape), codes.reshape(shape),
                    out[:, S_SLOPE].reshape(shape), out[:, S_APEX_VX].reshape(shape),
                    out[:, S_TIME].reshape(shape), out[:, S_ADVANCE].reshape(shape), out[:, S_STEPS].reshape(shape))

@@ -102,8 +102,14 @@ def _gait_background(ax, gmap):
     ax.set_ylim(k[0] - 300, k[-1] + 300)
 
 
-_REASON_MARKERS = {3: ("s", "tab:orange"), 4: ("^", "tab:red"), 5: ("v", "tab:purple"), 6: ("D", "tab:blue"),
-                   7: ("X", "black")}
+_REASON_MARKERS = {3: ("s", "tab:orange", "start outside the gait's basin"),
+                   4: ("^", "tab:red", "orbit fails after the episode's end"),
+                   5: ("<", "tab:pink", "orbit loses its apex; body up at the end"),
+                   6: (">", "tab:olive", "settles at a gait between samples"),
+                   7: ("v", "tab:purple", "orbit neither fails nor settles"),
+                   8: ("D", "tab:blue", "Euler's energy drift"), 9: ("X", "black", "unexplained")}
+"""Marker, colour and short legend label of each disagreement of
+:data:`~slipadapt.experiments.gaits.REASONS`, by its code."""
 
 
 def plot_overlay(gmap, overlay: dict):
@@ -116,18 +122,17 @@ def plot_overlay(gmap, overlay: dict):
     fig, axes = _figure(1, len(names), (6.2 * len(names), 5.6))
     grid = Grid(**overlay["grid"])
     a, k = np.meshgrid(grid.alpha_deg, grid.stiffness, indexing="ij")
-    reasons = overlay["reasons"]
     for ax, name in zip(axes[0], names):
         part = overlay["integrators"][name]
         code = np.array(part["code"])
         _gait_background(ax, gmap)
         stable = np.array(part["stable"], bool)
         ax.scatter(a[stable], k[stable], s=7, color="black", linewidths=0, label="stable for 10 s")
-        for c, (marker, colour) in _REASON_MARKERS.items():
+        for c, (marker, colour, short) in _REASON_MARKERS.items():
             sel = code == c
             if sel.any():
                 ax.scatter(a[sel], k[sel], s=28, marker=marker, facecolor="none", edgecolor=colour,
-                           label=f"{reasons[c].split(': ', 1)[1]} ({sel.sum()})")
+                           label=f"{short} ({sel.sum()})")
         ax.set_title(f"{name}: {part['agree']} of {grid.size} agree, {part['differ']} differ", fontsize="medium")
         ax.legend(fontsize="x-small", loc="upper right", framealpha=0.85)
     fig.suptitle("Stable gaits of the return map (green) over the 10-s simulation map (Fig. 3)")

@@ -13,19 +13,26 @@ from ..results.store import read_json
 from ..results.study_dir import DYNAMICS_DIR
 from .document import Heading, Image, Paragraph, Table
 
+NO_APEX_KEY = ("differ: no stable gait; the start's orbit loses its forward apex (backwards or downward lift-off) "
+               "within the episode, but the body is still up at its end")
+
 _EXPLAIN = {
     "differ: a stable gait, but the start lies outside its basin":
-        "a stable gait exists, but the paper's start (y0 = 1 m) lies outside its basin, so the 10-s run falls",
-    "differ: no stable gait, but the start's fall comes after 10 s":
-        "no stable gait, but the instability is slow: the start's orbit fails only after 10 s (or fails by "
-        "leaving the ground backwards or downwards before 10 s and falls after it), so a 10-s episode is too "
-        "short to see it",
+        "a stable gait exists, but the paper's start (y0 = 1 m) lies outside its basin, so the episode falls",
+    "differ: no stable gait, and the start's orbit fails only after the episode's end":
+        "no stable gait, but the instability is slow: the start's orbit fails only after the episode's end, "
+        "so the episode is too short to see it",
+    NO_APEX_KEY:
+        "no stable gait; the start's orbit leaves the ground backwards or downwards before the episode's end, "
+        "which ends the apex-to-apex map, but the body does not fall before the end",
+    "differ: no stable gait found, but the start's orbit settles at a gait between two samples":
+        "the sampling missed a stable gait that the start's orbit settles at",
     "differ: no stable gait found, and the start's orbit neither fails nor settles":
         "no stable gait was found, yet the start's orbit neither fails nor settles within the strides allowed "
-        "(another attractor, such as a cycle of period 2, or a gait between two samples)",
+        "(another attractor, such as a cycle of period 2)",
     "differ: Euler's verdict is not the exact model's (Euler's energy drift)":
-        "Euler's 10-s verdict differs from the exact model's: its energy drifts",
-    "differ: unexplained": "none of the above",
+        "Euler's verdict differs from the exact model's: its energy drifts",
+    "differ: unexplained": "none of the above explains these",
 }
 
 
@@ -62,21 +69,23 @@ def gait_blocks(record: dict, prefix: str = "") -> list:
                 ("agree",) + tuple(_rate(ov["integrators"][n]["agree"], total) for n in names)]
         rows += [(r,) + tuple(str(ov["integrators"][n]["counts"][r]) for n in names) for r in reasons]
         b += [Paragraph(f"Set beside the 10-s simulation map (Fig. 3) on its {total} starts: a start agrees when "
-                        "a stable gait exists exactly where the episode is still up after 10 s."),
+                        "a stable gait exists exactly where the episode is still up at its end."),
               Table(("", *names), tuple(rows))]
         notes = []
-        for r in reasons[3:]:
+        for r in reasons[reasons.index("differ: a stable gait, but the start lies outside its basin"):]:
             counts = {n: ov["integrators"][n]["counts"][r] for n in names}
             if any(counts.values()):
                 shown = ", ".join(f"{c} under {n}" for n, c in counts.items() if c)
-                notes.append(f"{shown}: {_EXPLAIN[r]}")
+                notes.append(f"{shown}: {_EXPLAIN.get(r, r)}")
         for n in names:
             drift = ov["integrators"][n]["energy_change_of_drift_cells"]
             if drift:
                 notes.append(f"those {n} episodes change their energy by {np.median(np.abs(drift)):.1%} "
                              f"(median of |ΔE/E| over 10 s; the exact model conserves it to 1e-11)")
         if notes:
-            b.append(Paragraph("Every difference explained. " + "; ".join(notes) + "."))
+            unexplained = sum(ov["integrators"][n]["counts"]["differ: unexplained"] for n in names)
+            lead = "Every difference explained. " if unexplained == 0 else "The differences. "
+            b.append(Paragraph(lead + "; ".join(notes) + "."))
     for caption, name in record["figures"].items():
         b.append(Image(f"{prefix}{name}", caption))
     return b
