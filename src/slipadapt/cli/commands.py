@@ -818,3 +818,46 @@ def viability(stiffness, out, energy, states, actions, alpha_min, alpha_max, as_
     emit(as_json, s, f"viability k = {s['stiffness']:g} N/m, E = {s['energy']:.2f} J: kernel {kernel} "
                      f"({s['kernel_share']:.1%} of the states), mean measure in it {s['mean_measure_in_kernel']:.3f}"
                      f"\nwrote {out}")
+
+
+@cli.command()
+@click.option("--alpha", type=ALPHA, required=True, help=f"(Start) attack angle α, degrees, {limits.ALPHA}.")
+@click.option("--stiffness", type=STIFFNESS, required=True, help=f"(Start) stiffness k, N/m, {limits.STIFFNESS}.")
+@rules_options
+@click.option("--preset", default=None, callback=lambda c, p, v: _preset(c, p, v),
+              help="A learner shipped with the package (docs/learners.md).")
+@integrator_option
+@interpretation_options
+@model_options
+@click.option("--out", type=Location(dir_okay=False, path_type=Path), required=True,
+              help="The video: FILE.gif (Pillow) or FILE.mp4 (H.264, imageio-ffmpeg).")
+@click.option("--fps", type=Number(limits.FPS), default=25.0, show_default=True,
+              help=f"Frames per second, {limits.FPS}.")
+@click.option("--playback-speed", type=Number(limits.PLAYBACK), default=1.0, show_default=True,
+              help=f"Real-time factor, {limits.PLAYBACK}.")
+@json_option
+def animate(alpha, stiffness, integrator, preset, out, fps, playback_speed, as_json, **kw):
+    """Animate one episode, or with a learner its whole lifetime, as a GIF or MP4 (issue 16)."""
+    from ..simulation.families import learner_for
+    from ..study.animate import animate as run
+    from ..study.animation import check_output
+
+    check_output(out, fps)
+    if preset is not None and any(kw.get(k) is not None for k in ("angle_rule", "stiffness_rule", "rule_file")):
+        raise InputError("give --preset, --angle-rule/--stiffness-rule or --rule-file, not two of them")
+    angle_rule, stiffness_rule, rule = learner_from(kw)
+    interp, params = interpretation_from(kw), params_from(kw)
+    limits.check_trajectory(params.n_steps)
+    learner = None
+    if preset is not None:
+        _own_joint_update(presets.PRESETS[preset]["family"], interp)
+        name, values = presets.preset(preset)
+        learner = {"family": learner_for(name, [values], interp)}
+    elif angle_rule is not None or stiffness_rule is not None or rule is not None:
+        learner = {"angle_rule": angle_rule, "stiffness_rule": stiffness_rule, "rule": rule}
+    if learner is not None:
+        params.environment.check_episodes(interp.max_episodes)
+    s = run(out, alpha, stiffness, params, integrator, learner, interp, fps, playback_speed, progress=True)
+    emit(as_json, s, f"wrote {out}: {s['frames']} frames at {fps:g} fps ({s['video_seconds']:.1f} s of video, "
+                     f"{s['simulated_seconds']:.1f} s simulated at {s['speed']:.3g}× real time), "
+                     f"{s['episodes']} episode{'s' if s['episodes'] != 1 else ''}, {s['outcome']}")

@@ -369,3 +369,9 @@ APEX_SAMPLES = Range("--samples", 2, 100_000, "", "apex heights sampled between 
 APEX_SCALE = Range("E/(m·g·l0)", 0.0, 1e4, "", "the highest apex in leg lengths; beyond 10,000 the stride's "
                    "positions lose the precision its events need", lo_open=True)
 ORBIT_STRIDES = Range("max_strides", 1, 100_000, "", "strides an orbit of the return map may take", integer=True)
+
+# ---------------------------------------------------------------- animations (issue 16)
+
+FPS = Range("--fps", 0.0, 120.0, "frames/s", "frames per second of the video", lo_open=True)
+PLAYBACK = Range("--playback-speed", 0.0, 1000.0, "", "simulated seconds per second of video (1: real time); "
+                 "raised where the video would last over a minute", lo_open=True)

@@ -60,3 +60,15 @@ def check_trajectory_ground(params: SLIPParams, integrator: str) -> None:
     if integrator != EULER and not params.environment.ground.is_flat:
         raise InputError(f"the {integrator} integrator does not record trajectories over --ground "
                          f"{params.environment.ground.kind}; use --integrator euler for the trajectory")
+
+
+def ground_heights(params: SLIPParams, x: np.ndarray) -> np.ndarray:
+    """h(x), m, of the ground a lifetime's first episode meets, at the positions ``x`` (m); 0 on flat ground."""
+    from ..kernels.ground import ground_height
+
+    x = np.asarray(x, float)
+    found = first_ground(params)
+    if found is None:
+        return np.zeros_like(x)
+    grounds, row = found
+    return np.array([ground_height(grounds, row, float(v)) for v in x.ravel()]).reshape(x.shape)
