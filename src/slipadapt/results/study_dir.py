@@ -8,6 +8,8 @@ BASELINE_DIR = "baseline"
 SWEEP_DIRS = {"angle": "sweep-angle", "stiffness": "sweep-stiffness"}
 COMBINE_DIR = "combine"
 FIG5_DIR = "fig5"
+FIG5_ANIMATIONS = {"a": "fig5A.gif", "b": "fig5B.gif"}
+"""The animations of Fig. 5's two lifetimes that ``reproduce`` renders into ``FIG5_DIR``, by panel."""
 CALIBRATE_DIR = "calibrate"
 TIMINGS = "timings.json"
 FIGURES_DIR = "figures"

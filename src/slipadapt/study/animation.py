@@ -119,7 +119,8 @@ def _spring(x0, y0, x1, y1, coils=6, width=0.05):
 
 
 class _Painter:
-    """One Matplotlib figure whose artists are moved frame by frame and read back as RGB arrays."""
+    """One Matplotlib figure whose moving artists are drawn over a cached background, frame by frame, and
+    read back as RGB arrays. The background (axes, ground, inset) is drawn again only when the view moves."""
 
     def __init__(self, clips, ground, landscape, path_points):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -127,44 +128,54 @@ class _Painter:
 
         self.clips, self.ground, self.landscape, self.path_points = clips, ground, landscape, path_points
         self.fig = Figure(figsize=(SIZE[0] / 100, SIZE[1] / 100), dpi=100)
-        FigureCanvasAgg(self.fig)
+        self.canvas = FigureCanvasAgg(self.fig)
         self.ax = self.fig.add_axes(AXES_BOX)
         self.ax.set_xlabel("x (m)", fontsize=8)
         self.ax.set_ylabel("y (m)", fontsize=8)
         self.ax.tick_params(labelsize=7)
         self.ground_line, = self.ax.plot([], [], color="#8b5a2b", lw=2)
-        self.trail, = self.ax.plot([], [], color="0.7", lw=1)
-        self.leg, = self.ax.plot([], [], color="black", lw=1.2)
-        self.foot, = self.ax.plot([], [], "o", color="black", ms=3)
+        self.trail, = self.ax.plot([], [], color="0.7", lw=1, animated=True)
+        self.leg, = self.ax.plot([], [], color="black", lw=1.2, animated=True)
+        self.foot, = self.ax.plot([], [], "o", color="black", ms=3, animated=True)
         red = tuple(c / 255 for c in BODY_RGB)
-        self.body, = self.ax.plot([], [], "o", color=red, mec=red, ms=12, antialiased=False)
-        self.clock = self.ax.text(0.01, 0.95, "", transform=self.ax.transAxes, fontsize=9, va="top")
-        self.caption = self.fig.text(0.07, 0.95, "", fontsize=8, va="center")
-        self.inset = None
+        self.body, = self.ax.plot([], [], "o", color=red, mec=red, ms=12, antialiased=False, animated=True)
+        self.clock = self.ax.text(0.01, 0.95, "", transform=self.ax.transAxes, fontsize=9, va="top",
+                                  animated=True)
+        self.caption = self.fig.text(0.07, 0.95, "", fontsize=8, va="center", animated=True)
+        self.moving = [self.trail, self.leg, self.foot, self.body, self.clock, self.caption]
         if landscape is not None:
             alpha, stiffness, distance = landscape
-            self.inset = self.fig.add_axes((0.72, 0.55, 0.24, 0.34))
-            self.inset.pcolormesh(alpha, stiffness, distance.T, cmap="Greys", shading="nearest")
-            self.inset.tick_params(labelsize=5)
-            self.inset.set_xlabel("α (deg)", fontsize=5, labelpad=0)
-            self.inset.set_ylabel("k (N/m)", fontsize=5, labelpad=0)
-            self.inset.set_title("D(α, k) and the path", fontsize=6, pad=2)
-            self.path_line, = self.inset.plot([], [], "-", color="tab:blue", lw=0.8)
-            self.path_now, = self.inset.plot([], [], "s", color="tab:blue", ms=4)
+            inset = self.fig.add_axes((0.72, 0.55, 0.24, 0.34))
+            inset.pcolormesh(alpha, stiffness, distance.T, cmap="Greys", shading="nearest")
+            inset.tick_params(labelsize=5)
+            inset.set_xlabel("α (deg)", fontsize=5, labelpad=0)
+            inset.set_ylabel("k (N/m)", fontsize=5, labelpad=0)
+            inset.set_title("D(α, k) and the path", fontsize=6, pad=2)
+            self.path_line, = inset.plot([], [], "-", color="tab:blue", lw=0.8, animated=True)
+            self.path_now, = inset.plot([], [], "s", color="tab:blue", ms=4, animated=True)
+            self.moving += [self.path_line, self.path_now]
+        self.view = None
+        self.background = None
+
+    def _backdrop(self, view) -> None:
+        self.ax.set_xlim(view[0], view[1])
+        self.ax.set_ylim(view[2], view[3])
+        gx = np.linspace(view[0], view[1], 200)
+        self.ground_line.set_data(gx, self.ground(gx))
+        self.canvas.draw()
+        self.background = self.canvas.copy_from_bbox(self.fig.bbox)
+        self.view = view
 
     def draw(self, clip_index: int, row: int, t: float) -> tuple[np.ndarray, tuple]:
         clip = self.clips[clip_index]
         tr = clip.trajectory
         x, y = float(tr[row, _X]), float(tr[row, _Y])
         x0 = WINDOW / 2 * math.floor((x - WINDOW / 4) / (WINDOW / 2))
-        gx = np.linspace(x0, x0 + WINDOW, 200)
-        gy = self.ground(gx)
-        y_lo = min(-0.3, float(np.min(gy)) - 0.3)
+        y_lo = min(-0.3, float(np.min(self.ground(np.linspace(x0, x0 + WINDOW, 200)))) - 0.3)
         view = (x0, x0 + WINDOW, y_lo, y_lo + WINDOW * _ASPECT)
-        self.ax.set_xlim(view[0], view[1])
-        self.ax.set_ylim(view[2], view[3])
-        self.ax.set_aspect("auto")
-        self.ground_line.set_data(gx, gy)
+        if view != self.view:
+            self._backdrop(view)
+        self.canvas.restore_region(self.background)
         first = max(0, row - 2000)
         self.trail.set_data(tr[first:row + 1, _X], tr[first:row + 1, _Y])
         if tr[row, _PHASE] == PHASE_STANCE and np.isfinite(clip.foot_x[row]):
@@ -179,12 +190,13 @@ class _Painter:
         self.body.set_data([x], [y])
         self.clock.set_text(f"t = {t:5.2f} s   {phase}")
         self.caption.set_text(clip.label)
-        if self.inset is not None:
+        if self.landscape is not None:
             a, k = self.path_points
             self.path_line.set_data(a[:clip_index + 1], k[:clip_index + 1])
             self.path_now.set_data(a[clip_index:clip_index + 1], k[clip_index:clip_index + 1])
-        self.fig.canvas.draw()
-        rgb = np.asarray(self.fig.canvas.buffer_rgba())[:, :, :3].copy()
+        for artist in self.moving:
+            self.fig.draw_artist(artist)
+        rgb = np.asarray(self.canvas.buffer_rgba())[:, :, :3].copy()
         return rgb, view
 
 

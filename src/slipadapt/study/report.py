@@ -25,6 +25,7 @@ from ..results.study_dir import (
     BASELINE_DIR,
     CALIBRATE_DIR,
     COMBINE_DIR,
+    FIG5_ANIMATIONS,
     FIG5_DIR,
     FIGURES_DIR,
     LEARNERS_DIR,
@@ -191,6 +192,10 @@ def build_report(out_dir: Path) -> list:
         if life is not None:
             b.append(Image(figs[f"fig5{tag}_lifetime"], f"Fig. 5{tag.upper()} (ours): start α = {life.alpha0:.1f}°, "
                            f"{life.end.label} after {life.episodes} episodes."))
+            movie = FIG5_ANIMATIONS[tag]
+            if (out / FIG5_DIR / movie).is_file():
+                b.append(Image(f"{FIG5_DIR}/{movie}", f"Fig. 5{tag.upper()} animated: every episode of the "
+                               "lifetime, with the learner's path over D(α, k) (`slipadapt animate`)."))
     our_best = comb.best_pair("ours")
     published3 = {(a, s): v for a, s, v in paper.TABLE3}
     b += [Heading("Fig. 7 and Table 3: adapting both"),

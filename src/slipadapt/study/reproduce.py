@@ -17,7 +17,7 @@ from ..experiments.landscape import fig5
 from ..experiments.sweep import run_sweep
 from ..model import paper
 from ..model.grid import Grid
-from ..model.integrators import DEFAULT_INTEGRATOR
+from ..model.integrators import DEFAULT_INTEGRATOR, EULER
 from ..model.interpretation import Interpretation
 from ..model.params import SLIPParams
 from ..results.baseline import save_baseline
@@ -109,8 +109,12 @@ def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: 
     timed("combine", lambda: save_combinations(combine_from_sweeps(sweeps["angle"], sweeps["stiffness"], first),
                                                out_dir / COMBINE_DIR))
     meta = provenance(params=params, grid=grid, interpretation=interp, integrator=integrator)
-    timed("fig5", lambda: save_fig5(fig5(paper.TABLE1[0][0], interp, params, grid, integrator=integrator),
-                                    out_dir / FIG5_DIR, meta))
+    f5 = timed("fig5", lambda: fig5(paper.TABLE1[0][0], interp, params, grid, integrator=integrator))
+    save_fig5(f5, out_dir / FIG5_DIR, meta)
+    if integrator == EULER or params.environment.ground.is_flat:
+        from .animate import fig5_animations
+
+        timed("fig5 animations", lambda: fig5_animations(out_dir / FIG5_DIR, f5, params, integrator))
     if calibrate:
         timed("calibrate", lambda: calibrate_readings(out_dir / CALIBRATE_DIR, params, grid, integrator,
                                                       progress=progress, first=first))
