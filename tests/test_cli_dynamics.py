@@ -49,6 +49,16 @@ def test_gaits_and_viability_write_their_results(tmp_path):
                                                                 "dynamics/viability-k20000/viability.png"}
 
 
+def test_gaits_without_the_overlay(tmp_path):
+    r = run("gaits", "--out", str(tmp_path / "g"), "--n-alpha", "3", "--n-stiffness", "2", "--samples", "20",
+            "--no-overlay", "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert "overlay" not in d and "paths" not in d and set(d["figures"]) == {"gait maps", "return map"}
+    assert sorted(p.name for p in (tmp_path / "g").iterdir()) == [
+        "gaits.json", "gaits.md", "gaits.parquet", "gaits.png", "returnmap.png"]
+
+
 def test_the_section_says_when_it_was_not_run(tmp_path):
     blocks = dynamics_section(tmp_path)
     assert "Not run" in to_markdown(blocks)

@@ -775,15 +775,17 @@ def _gait_grid_options(f):
 @click.option("--samples", type=Number(limits.APEX_SAMPLES), default=100, show_default=True,
               help=f"Apex heights sampled per (α, k), {limits.APEX_SAMPLES}.")
 @_energy_option
+@click.option("--no-overlay", is_flag=True,
+              help="Leave out the overlay on the paper's 10-s maps and the learners' paths (about 10 s).")
 @_gait_grid_options
 @constant_options
 @json_option
-def gaits(out, samples, energy, as_json, **kw):
+def gaits(out, samples, energy, no_overlay, as_json, **kw):
     """Periodic gaits over (α, k): how many, the stable one's height, |P′|, its basin; the overlay on Fig. 3."""
     from ..study import dynamics
 
     grid, params = grid_from(kw), constants_from(kw)
-    record = dynamics.gaits(out, grid, samples, energy, params, progress=True)
+    record = dynamics.gaits(out, grid, samples, energy, params, progress=True, with_overlay=not no_overlay)
     g = record["gaits"]
     lines = [f"gaits over {grid.n_alpha} × {grid.n_stiffness} (α, k) at E = {g['energy']:.2f} J: "
              f"{g['with_fixed_point']} with a periodic gait, {g['with_stable_gait']} with a stable one, "

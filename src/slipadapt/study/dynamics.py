@@ -97,10 +97,12 @@ def _paths(params: SLIPParams, grid: Grid) -> list[dict]:
 
 
 def gaits(out: Path, grid: Grid = GAIT_GRID, samples: int | None = None, energy: float | None = None,
-          params: SLIPParams | None = None, overlay_grid: Grid | None = None, progress: bool = False) -> dict:
+          params: SLIPParams | None = None, overlay_grid: Grid | None = None, progress: bool = False,
+          with_overlay: bool = True) -> dict:
     """The gait maps over ``grid`` into ``out`` (``gaits.parquet``), their overlay on the 10-s maps of
     ``overlay_grid`` (default the paper's) under both integrators, learners' paths, the figures,
-    ``gaits.json`` and ``gaits.md``. The overlay needs the start state's energy; at another it is left out."""
+    ``gaits.json`` and ``gaits.md``. The overlay needs the start state's energy; at another, or without
+    ``with_overlay``, it and the learners' paths are left out."""
     from ..experiments.baseline import baseline_map
     from ..experiments.gaits import GAIT_SAMPLES, gait_map, overlay
     from ..results.gaits import save_gaits
@@ -121,7 +123,7 @@ def gaits(out: Path, grid: Grid = GAIT_GRID, samples: int | None = None, energy:
         record = {"gaits": gmap.summary(), "start_energy": abs(energy - start_energy) <= 1e-9 * start_energy,
                   "provenance": provenance(params=params, grid=grid, energy=energy, samples=samples)}
         draw = {"gait maps": lambda: plot_gait_maps(gmap)}
-        if record["start_energy"]:
+        if record["start_energy"] and with_overlay:
             small = gmap if overlay_grid == grid else gait_map(overlay_grid, samples, energy, params)
             maps = {name: baseline_map(overlay_grid, params, integrator=name) for name in (EULER, EXACT)}
             record["overlay"] = overlay(small, maps)
