@@ -160,22 +160,14 @@ def baseline(integrator, out, as_json, **kw):
 @json_option
 def lifetime(alpha, stiffness, integrator, as_json, preset, **kw):
     """Run one lifetime of up to 100 episodes, learning between them (§2.2)."""
-    from ..simulation.families import learner_for
     from ..simulation.lifetime import run_lifetime
 
-    if preset is not None and any(kw.get(k) is not None for k in ("angle_rule", "stiffness_rule", "rule_file")):
-        raise InputError("give --preset, --angle-rule/--stiffness-rule or --rule-file, not two of them")
-    angle_rule, stiffness_rule, rule = learner_from(kw)
-    interp, params = interpretation_from(kw), params_from(kw)
+    angle_rule, stiffness_rule, rule, interp = _learner_options(preset, kw)
+    params = params_from(kw)
     params.environment.check_episodes(interp.max_episodes)
     limits.check_lifetimes(1, interp.max_episodes, params.n_steps, 1)
-    family = None
-    if preset is not None:
-        _own_joint_update(presets.PRESETS[preset]["family"], interp)
-        name, values = presets.preset(preset)
-        family = learner_for(name, [values], interp)
     res = run_lifetime(alpha, stiffness, angle_rule, stiffness_rule, interp, params, integrator, rule,
-                       family=family)
+                       family=_preset_family(preset, interp))
     lines = [f"lifetime from α = {res.alpha0:g}°, k = {res.stiffness0:g} N/m ({res.integrator})"]
     if preset is not None:
         lines.append(f"  preset: {preset} ({presets.PRESETS[preset]['source']})")
@@ -194,6 +186,29 @@ def lifetime(alpha, stiffness, integrator, as_json, preset, **kw):
     if preset is not None:
         summary["preset"] = preset
     emit(as_json, summary, "\n".join(lines))
+
+
+def _learner_options(preset, kw: dict):
+    """(angle rule set, stiffness rule set, user rule, interpretation) of the options (removed from ``kw``),
+    refusing a preset given with rule sets or a rule file, and ``--joint-update`` with a preset that sets
+    its own."""
+    if preset is not None and any(kw.get(k) is not None for k in ("angle_rule", "stiffness_rule", "rule_file")):
+        raise InputError("give --preset, --angle-rule/--stiffness-rule or --rule-file, not two of them")
+    angle_rule, stiffness_rule, rule = learner_from(kw)
+    interp = interpretation_from(kw)
+    if preset is not None:
+        _own_joint_update(presets.PRESETS[preset]["family"], interp)
+    return angle_rule, stiffness_rule, rule, interp
+
+
+def _preset_family(preset, interp):
+    """The preset's learner for the engines (:func:`~slipadapt.simulation.families.learner_for`), or None."""
+    if preset is None:
+        return None
+    from ..simulation.families import learner_for
+
+    name, values = presets.preset(preset)
+    return learner_for(name, [values], interp)
 
 
 def _own_joint_update(family_name: str | None, interp) -> None:
@@ -840,21 +855,16 @@ def viability(stiffness, out, energy, states, actions, alpha_min, alpha_max, as_
 @json_option
 def animate(alpha, stiffness, integrator, preset, out, fps, playback_speed, as_json, **kw):
     """Animate one episode, or with a learner its whole lifetime, as a GIF or MP4 (issue 16)."""
-    from ..simulation.families import learner_for
     from ..study.animate import animate as run
     from ..study.animation import check_output
 
     check_output(out, fps)
-    if preset is not None and any(kw.get(k) is not None for k in ("angle_rule", "stiffness_rule", "rule_file")):
-        raise InputError("give --preset, --angle-rule/--stiffness-rule or --rule-file, not two of them")
-    angle_rule, stiffness_rule, rule = learner_from(kw)
-    interp, params = interpretation_from(kw), params_from(kw)
+    angle_rule, stiffness_rule, rule, interp = _learner_options(preset, kw)
+    params = params_from(kw)
     limits.check_trajectory(params.n_steps)
     learner = None
     if preset is not None:
-        _own_joint_update(presets.PRESETS[preset]["family"], interp)
-        name, values = presets.preset(preset)
-        learner = {"family": learner_for(name, [values], interp)}
+        learner = {"family": _preset_family(preset, interp)}
     elif angle_rule is not None or stiffness_rule is not None or rule is not None:
         learner = {"angle_rule": angle_rule, "stiffness_rule": stiffness_rule, "rule": rule}
     if learner is not None:

@@ -23,6 +23,13 @@ def _static(params: SLIPParams) -> bool:
     return not env.per_episode and env.change_after is None and env.wear == 0.0 and env.load_after is None
 
 
+def _ground_of(params: SLIPParams):
+    """h(x) of the ground the episodes meet, as a function of an array of x (m)."""
+    from ..simulation.world import ground_heights
+
+    return lambda x: ground_heights(params, x)
+
+
 def _clip(alpha, k, params, integrator, ground, label=""):
     from ..simulation.episode import run_episode
 
@@ -36,11 +43,8 @@ def lifetime_clips(life, params: SLIPParams, integrator: str, ground=None):
     """A lifetime's episodes as clips (each run again with its trajectory, at the α and k of its log), the
     distance map D(α, k) of the paper's grid for the inset, and the path (α, k per episode)."""
     from ..simulation.engine import FirstEpisodes
-    from ..simulation.world import ground_heights
 
-    if ground is None:
-        def ground(x):
-            return ground_heights(params, x)
+    ground = _ground_of(params) if ground is None else ground
     a, k, d = life.column("alpha_deg"), life.column("stiffness"), life.column("distance")
     clips = []
     for i in range(life.episodes):
@@ -78,13 +82,8 @@ def animate(out: Path, alpha_deg: float, stiffness: float, params: SLIPParams, i
 
     Returns the frame count, the real-time factor used, the video's length (s) and the episodes drawn.
     """
-    from ..simulation.world import ground_heights
-
     check_output(out, fps)
-
-    def ground(x):
-        return ground_heights(params, x)
-
+    ground = _ground_of(params)
     if learner is None:
         res, clip = _clip(alpha_deg, stiffness, params, integrator, ground)
         clips, landscape, points, episodes = [clip], None, None, 1
