@@ -583,6 +583,26 @@ def report(out, as_json):
     emit(as_json, {"report": str(md), "html": str(page)}, f"report: {md} and {page}")
 
 
+@cli.command()
+@click.option("--out", type=Location(file_okay=False, path_type=Path), required=True,
+              help="A directory written by `slipadapt reproduce`; explorer.html is written into it.")
+@click.option("--lifetimes", type=Number(limits.EXPLORER_LIFETIMES), default=10, show_default=True,
+              help=f"The best rule sets of each sweep whose lifetimes the page holds episode by episode "
+                   f"(with the paper's Tables 1-2, Table 3's pairs and the search's 10 best), "
+                   f"{limits.EXPLORER_LIFETIMES}; about 0.2 MB each.")
+@click.option("--search-maps", type=Number(limits.EXPLORER_SEARCH_MAPS), default=100, show_default=True,
+              help=f"The search's best pairs whose maps the page holds, where the search ran, "
+                   f"{limits.EXPLORER_SEARCH_MAPS}.")
+@json_option
+def explore(out, lifetimes, search_maps, as_json):
+    """Write explorer.html, an interactive page of every stored result, into a reproduce directory (issue 16)."""
+    from ..study.explore import explore as run
+
+    page = run(out, lifetimes, search_maps)
+    size = page.stat().st_size
+    emit(as_json, {"explorer": str(page), "bytes": size}, f"wrote {page} ({size / 1e6:.1f} MB); open it in a browser")
+
+
 @cli.group()
 def search() -> None:
     """Searches beyond the paper."""

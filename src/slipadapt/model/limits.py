@@ -373,5 +373,9 @@ ORBIT_STRIDES = Range("max_strides", 1, 100_000, "", "strides an orbit of the re
 # ---------------------------------------------------------------- animations (issue 16)
 
 FPS = Range("--fps", 0.0, 120.0, "frames/s", "frames per second of the video", lo_open=True)
+EXPLORER_LIFETIMES = Range("--lifetimes", 0, 100, "", "best rule sets per sweep held episode by episode; each adds "
+                           "up to about 0.3 MB to the page", integer=True)
+EXPLORER_SEARCH_MAPS = Range("--search-maps", 0, 1000, "", "the search's best pairs whose maps the page holds; each "
+                             "adds about 0.5 kB", integer=True)
 PLAYBACK = Range("--playback-speed", 0.0, 1000.0, "", "simulated seconds per second of video (1: real time); "
                  "raised where the video would last over a minute", lo_open=True)

@@ -17,6 +17,10 @@ SEARCH_DIR = "search-combined"
 ROBUSTNESS_DIR = "robustness"
 LEARNERS_DIR = "learners"
 DYNAMICS_DIR = "dynamics"
+ENVIRONMENT_DIR = "environment"
+"""Where the explorer looks for an environment study (``slipadapt environment --out DIR/environment``)."""
+EXPLORER = "explorer.html"
+"""The interactive explorer that ``reproduce`` and ``explore`` write (:mod:`slipadapt.study.explore`)."""
 
 REQUIRED_DIRS = (BASELINE_DIR, *SWEEP_DIRS.values(), COMBINE_DIR, FIG5_DIR)
 """The parts a report needs; calibration, timings and the search are optional."""

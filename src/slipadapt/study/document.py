@@ -33,6 +33,14 @@ class Image:
     caption: str
 
 
+@dataclass(frozen=True)
+class Links:
+    """A line of links: ``lead`` then each (text, relative path) of ``links``."""
+
+    lead: str
+    links: tuple[tuple[str, str], ...]
+
+
 def to_markdown(blocks) -> str:
     """Render blocks as GitHub-flavoured Markdown."""
     out = []
@@ -47,6 +55,8 @@ def to_markdown(blocks) -> str:
             out.extend("| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in b.rows)
         elif isinstance(b, Image):
             out.append(f"![{b.caption}]({b.path})\n\n*{b.caption}*")
+        elif isinstance(b, Links):
+            out.append(b.lead + " " + " · ".join(f"[{text}]({href})" for text, href in b.links))
         out.append("")
     return "\n".join(out)
 
@@ -67,6 +77,9 @@ def to_html(blocks, title: str) -> str:
         elif isinstance(b, Image):
             body.append(f'<figure><img src="{e(b.path)}" alt="{e(b.caption)}">'
                         f"<figcaption>{e(b.caption)}</figcaption></figure>")
+        elif isinstance(b, Links):
+            body.append(f"<p>{e(b.lead)} " + " · ".join(f'<a href="{e(href)}">{e(text)}</a>' for text, href in b.links)
+                        + "</p>")
     style = ("body{font-family:system-ui,sans-serif;max-width:980px;margin:2em auto;padding:0 1em;line-height:1.45}"
              "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;"
              "text-align:left;font-size:0.92em}th{background:#f3f3f3}img{max-width:100%}"

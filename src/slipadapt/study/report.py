@@ -25,6 +25,7 @@ from ..results.study_dir import (
     BASELINE_DIR,
     CALIBRATE_DIR,
     COMBINE_DIR,
+    EXPLORER,
     FIG5_ANIMATIONS,
     FIG5_DIR,
     FIGURES_DIR,
@@ -35,7 +36,7 @@ from ..results.study_dir import (
     TIMINGS,
 )
 from ..results.sweep import load_sweep
-from .document import Heading, Image, Paragraph, Table, to_html, to_markdown
+from .document import Heading, Image, Links, Paragraph, Table, to_html, to_markdown
 from .report_dynamics import dynamics_section
 
 
@@ -112,6 +113,12 @@ def build_report(out_dir: Path) -> list:
                    f"{meta.get('machine')} (Python {meta.get('python')}). Integrator: {_integrator(base)}. "
                    "Every number below was computed by this run; the paper's numbers "
                    "are quoted from its text and tables.")]
+    interactive = [(text, href) for text, href in (
+        ("the explorer: any rule set's map and any start's lifetime", EXPLORER),
+        *((f"Fig. 5{tag.upper()} animated", f"{FIG5_DIR}/{name}") for tag, name in FIG5_ANIMATIONS.items()))
+        if (out / href).is_file()]
+    if interactive:
+        b.append(Links("To look rather than read:", tuple(interactive)))
 
     b += [Heading("Interpretation used"),
           Paragraph("The paper leaves these choices open (docs/interpretation.md quotes the text for each). "

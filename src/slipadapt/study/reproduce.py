@@ -72,6 +72,9 @@ def reproduce(out_dir: Path, interpretation: Interpretation | None = None,
     under both integrators, and viability kernels
     (:func:`~slipadapt.study.dynamics.dynamics`) into ``out_dir/dynamics``.
 
+    Last, it writes ``explorer.html`` (:func:`~slipadapt.study.explore.write_explorer`), the interactive
+    page of every stored result, and the report, which links to it.
+
     Returns the seconds each part took (also stored in ``timings.json``).
     """
 
@@ -143,6 +146,9 @@ def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: 
         from .dynamics import dynamics as run_dynamics
 
         timed("dynamics", lambda: run_dynamics(out_dir / DYNAMICS_DIR, grid, params, progress=progress))
+    from .explore import write_explorer
+
+    timed("explorer", lambda: write_explorer(out_dir))
     write_json(out_dir / TIMINGS, timings)
     timed("report", lambda: write_report(out_dir))
     write_json(out_dir / TIMINGS, timings)
