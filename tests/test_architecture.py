@@ -24,7 +24,7 @@ BELOW = {
     "cli": {"study", "experiments", "simulation", "results", "model", "errors"},
 }
 READERS = {"study/report.py", "study/figures.py", "study/document.py", "study/report_dynamics.py",
-           "study/figures_dynamics.py"}
+           "study/figures_dynamics.py", "study/explorer.py", "study/explorer_data.py"}
 """Modules that read stored results only: they may not reach a kernel, however indirectly."""
 
 
@@ -89,7 +89,7 @@ def test_reading_results_and_writing_the_report_never_import_a_kernel(tmp_path):
 import sys
 import slipadapt
 from slipadapt import load_sweep, load_baseline, load_search, load_combinations, load_fig5, SweepResult
-import slipadapt.study.report, slipadapt.study.figures
+import slipadapt.study.report, slipadapt.study.figures, slipadapt.study.explorer, slipadapt.study.explorer_data
 bad = sorted(m for m in sys.modules if m == "numba" or m.startswith(("numba.", "slipadapt.kernels",
                                                                       "slipadapt.simulation")))
 print(bad)

@@ -101,6 +101,8 @@ COMMANDS = {
     "reproduce": (["reproduce", "--out", "out", "--skip-calibrate", *SMALL],
                   {**GRID, **INTERPRETATION, **MODEL, **INTEGRATOR, "--out": paths("out")}),
     "report": (["report", "--out", "out"], {"--out": paths("out")}),
+    "explore": (["explore", "--out", "out"], {"--lifetimes": numbers("10", "0", "100"),
+                                              "--search-maps": numbers("100", "0", "1000"), "--out": paths("out")}),
     "search combined": (["search", "combined", "--out", "out", "--sample", "20", *SMALL],
                         {"--sample": numbers("1", "20"), "--seed": numbers("0", "3", "4294967295"),
                          "--chunk-pairs": numbers("1", "7", "640000"),
