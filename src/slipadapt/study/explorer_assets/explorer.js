@@ -320,7 +320,7 @@
   }
 
   /* ---- Figs. 4A / 6A and the sortable tables of rule sets ---- */
-  function sweepPanel(parameter) {
+  function sweepPanel(parameter, chosen) {
     const sw = P.sweeps[parameter], n = sw.rules.length;
     const order = Array.from({length: n}, (_, i) => i).sort((a, b) => sw.column[a] - sw.column[b] || a - b);
     const pos = new Array(n);
@@ -342,7 +342,8 @@
       {type: "scatter", mode: "markers", name: "the paper's top 5", x: paperMarks.map((i) => pos[i]),
        y: paperMarks.map((i) => rate[i]), customdata: paperMarks, marker: {symbol: "x", size: 8, color: "black"},
        hoverinfo: "skip"},
-      {type: "scatter", mode: "markers", name: "chosen", x: [], y: [], hoverinfo: "skip",
+      {type: "scatter", mode: "markers", name: "chosen", hoverinfo: "skip",
+       x: chosen === undefined ? [] : [pos[chosen]], y: chosen === undefined ? [] : [rate[chosen]],
        marker: {size: 16, color: "rgba(0,0,0,0)", line: {width: 3, color: "#ffd400"}}}];
     const layout = {
       xaxis: {tickvals: COLUMNS.map((_, c) => (c + 0.5) * n / 8), ticktext: COLUMNS, title: {text: "R1, R2, R3"}},
@@ -362,16 +363,12 @@
     const keys = [(i) => sw.rank[i], ...[0, 1, 2].map((c) => (i) => sw.rules[i].split(", ")[c]),
                   ...[3, 4].map((c) => (i) => Number(sw.rules[i].split(", ")[c])),
                   (i) => sw.successes[i], (i) => sw.successes[i], (i) => sw.paper[i] === undefined ? -1 : sw.paper[i]];
+    const esc = (t) => String(t).replace(/&/g, "&amp;").replace(/</g, "&lt;");
     const body = el("tbody", {});
-    const rowOf = new Array(n);
-    for (let i = 0; i < n; i++) {
-      const parts = sw.rules[i].split(", ");
-      const tr = el("tr", {"data-index": String(i)}, el("td", {text: String(sw.rank[i])}),
-        ...parts.map((p) => el("td", {text: p})), el("td", {text: String(sw.successes[i])}),
-        el("td", {text: fmt(rate[i], 2)}), el("td", {text: sw.paper[i] === undefined ? "" : fmt(sw.paper[i], 2)}));
-      rowOf[i] = tr;
-      body.append(tr);
-    }
+    body.innerHTML = sw.rules.map((rule, i) => "<tr data-index=\"" + i + "\"><td>" + sw.rank[i] + "</td><td>"
+      + rule.split(", ").map(esc).join("</td><td>") + "</td><td>" + sw.successes[i] + "</td><td>" + fmt(rate[i], 2)
+      + "</td><td>" + (sw.paper[i] === undefined ? "" : fmt(sw.paper[i], 2)) + "</td></tr>").join("");
+    const rowOf = Array.from(body.children);
     let sortKey = null, ascending = true;
     const sortBy = (c) => {
       ascending = c === sortKey ? !ascending : c === 0;
@@ -407,6 +404,7 @@
     const table = el("table", {id: tableId, class: "rules"}, el("thead", {}, el("tr", {}, ...ths)), body);
     panel.append(filter, el("div", {class: "scroll"}, table));
     sortBy(0);
+    if (chosen !== undefined) rowOf[chosen].classList.add("chosen");
     panels[parameter] = {plot: plot, drawn: drawn, rowOf: rowOf, pos: pos, rate: rate};
   }
   const panels = {};
@@ -576,9 +574,10 @@
   const HINTS = {search: "slipadapt reproduce --search", robustness: "slipadapt reproduce --robustness",
                  environment: "slipadapt environment --out DIR/environment", learners: "slipadapt reproduce --optimize",
                  gaits: "slipadapt reproduce --dynamics"};
-  const builders = {stiffness: () => { sweepPanel("stiffness"); return panels.stiffness.drawn; }, search: searchPanel, robustness: robustnessPanel, environment: environmentPanel,
+  const builders = {stiffness: () => { sweepPanel("stiffness"); return panels.stiffness.drawn; }, pairs: pairsPanel,
+                    search: searchPanel, robustness: robustnessPanel, environment: environmentPanel,
                     learners: learnersPanel, gaits: gaitsPanel};
-  const built = new Set(["angle", "pairs"]);
+  const built = new Set(["angle"]);
   const learnerTabs = new Set(["angle", "stiffness", "pairs", "search"]);
   async function openTab(name) {
     for (const b of document.querySelectorAll("nav button")) b.setAttribute("aria-selected", String(b.dataset.tab === name));
@@ -587,7 +586,6 @@
     document.querySelector("main").classList.toggle("single", !learnerTabs.has(name));
     state.tab = name;
     if (!built.has(name)) { built.add(name); await builders[name](); }
-    window.dispatchEvent(new Event("resize"));
   }
   for (const b of document.querySelectorAll("nav button")) {
     const name = b.dataset.tab;
@@ -611,24 +609,19 @@
       + P.meta.source + " · page written " + P.meta.created_utc;
     if (P.links.report) $("links").append(el("a", {href: P.links.report, text: "report"}));
     for (const a of P.links.animations) $("links").append(" · ", el("a", {href: a.href, text: "animation of " + a.label}));
-    sweepPanel("angle");
+    const best = P.sweeps.angle.rank.indexOf(1);
+    await openTab("angle");
+    sweepPanel("angle", best);
     mark("angle panel");
-    pairsPanel();
-    mark("pairs panel");
     const map = $("map");
-    await Plotly.newPlot(map, [background(true)], mapAxes, CONFIG);
-    mark("map plot");
+    await select(sweepLearner("angle", best));
+    mark("map");
     map.on("plotly_click", (ev) => {
       const pt = ev.points[0];
       if (!pt || !state.learner) return;
       const s = startOf(nearest(ALPHA, pt.x), nearest(KS, pt.y));
       if (s !== undefined && s !== null) showStart(s, performance.now());
     });
-    await openTab("angle");
-    mark("tab");
-    const best = P.sweeps.angle.rank.indexOf(1);
-    await chooseRule("angle", best, performance.now());
-    mark("chosen");
     await panels.angle.drawn;
     mark("drawn");
     timings.ready_ms = performance.now();
