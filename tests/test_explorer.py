@@ -7,6 +7,7 @@ import json
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -182,6 +183,22 @@ def test_lifetime_options_give_the_stored_reading_back(tmp_path):
     assert data.lifetime_options(DEFAULT, SLIPParams(), "euler") == []
 
 
+def test_a_disagreeing_search_is_refused(explorer_study, monkeypatch):
+    import slipadapt.simulation.engine as engine
+
+    original = engine.run_lifetimes
+
+    def altered(learner, first, interp, **kw):
+        out = original(learner, first, interp, **kw)
+        if not kw.get("logs"):  # the search's maps, not the featured lifetimes
+            out.end[0, :] = int(LifetimeEnd.EXHAUSTED)
+        return out
+
+    monkeypatch.setattr(engine, "run_lifetimes", altered)
+    with pytest.raises(Disagreement, match="run the search again"):
+        build_payload(explorer_study)
+
+
 def test_a_disagreeing_store_is_refused(explorer_study, monkeypatch, tmp_path):
     from slipadapt.study import explore as module
 
@@ -199,17 +216,31 @@ def test_a_disagreeing_store_is_refused(explorer_study, monkeypatch, tmp_path):
         build_payload(explorer_study)
 
 
-def test_explore_writes_the_page_and_says_how_big(explorer_study):
-    before = (explorer_study / EXPLORER).stat().st_mtime_ns
-    r = run("explore", "--out", explorer_study, "--lifetimes", "2", "--search-maps", "5", "--json")
+def test_explore_writes_the_page_and_says_how_big(explorer_study, tmp_path):
+    import shutil
+
+    study = tmp_path / "study"
+    shutil.copytree(explorer_study, study)
+    r = run("explore", "--out", study, "--lifetimes", "2", "--search-maps", "5", "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    page = explorer_study / EXPLORER
-    assert out["bytes"] == page.stat().st_size and page.stat().st_mtime_ns >= before
+    page = study / EXPLORER
+    assert out["bytes"] == page.stat().st_size
     payload, _ = page_payload(page)
     assert len(payload["search"]["best"]) == 5
-    r = run("explore", "--out", explorer_study)  # back to the defaults the other tests read
-    assert r.returncode == 0, r.stderr
+    assert len([k for k in payload["lifetimes"] if k.startswith("angle/")]) <= 2 + 5
+
+
+def test_every_optional_study_has_its_section(explorer_study):
+    payload, _ = page_payload(explorer_study / EXPLORER)
+    sections = payload["sections"]
+    assert [c["name"] for c in sections["robustness"]["conditions"]] == ["paper", "exact"]
+    assert {c["family"] for c in sections["environment"]["conditions"]} >= {"roughness", "step", "wear"}
+    assert [(r["family"], r["method"]) for r in sections["learners"]["rows"]] == [("paper", "random")]
+    assert all(0 <= r["held_out"] <= 100 for r in sections["learners"]["rows"])
+    gaits = sections["gaits"]
+    assert len(gaits["alpha"]) == len(gaits["stiffness"]) == 12
+    assert gaits["summary"]["with_stable_gait"] == int((data.unpacked(gaits["n_stable"]) > 0).sum())
 
 
 @pytest.mark.parametrize("make, args, message", [
@@ -231,6 +262,27 @@ def test_bad_options_give_one_line_and_write_nothing(tmp_path, make, args, messa
     assert sorted(str(p) for p in tmp_path.rglob("*")) == before
 
 
+def test_a_directory_that_cannot_be_written_is_refused_before_any_work(explorer_study, tmp_path, monkeypatch):
+    import shutil
+
+    from slipadapt.results.store import StorageError
+    from slipadapt.study import explore as module
+
+    copy = tmp_path / "study"
+    shutil.copytree(explorer_study, copy)
+    (copy / EXPLORER).unlink()
+    calls = []
+    monkeypatch.setattr(module, "build_payload", lambda *a, **k: calls.append(a))
+
+    def refuse(self, *a, **k):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(Path, "touch", refuse)
+    with pytest.raises(StorageError, match="cannot write into .*: Permission denied"):
+        module.explore(copy)
+    assert calls == [] and not (copy / EXPLORER).exists()
+
+
 def test_an_unwritable_directory_is_refused_before_any_work(explorer_study, tmp_path):
     import shutil
 
@@ -246,3 +298,12 @@ def test_an_unwritable_directory_is_refused_before_any_work(explorer_study, tmp_
         assert not (copy / EXPLORER).exists()
     finally:
         copy.chmod(0o700)
+
+
+def test_the_commands_defaults_are_the_jobs():
+    from slipadapt.cli.commands import explore as command
+    from slipadapt.study import explore as module
+
+    defaults = {p.name: p.default for p in command.params}
+    assert defaults["lifetimes"] == module.LIFETIMES and defaults["search_maps"] == module.SEARCH_MAPS
+    assert f"search's {module.SEARCH_LIFETIMES} best" in next(p.help for p in command.params if p.name == "lifetimes")

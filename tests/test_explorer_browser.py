@@ -86,16 +86,18 @@ def severe(driver):
 def test_the_page_opens_with_no_console_error_and_no_request(browser, explorer_study):
     browser.get_log("browser"), browser.get_log("performance")
     open_page(browser, explorer_study)
-    for tab in ("stiffness", "pairs", "search", "robustness", "gaits", "angle"):
+    for tab in ("stiffness", "pairs", "search", "robustness", "environment", "learners", "gaits", "angle"):
         button = browser.find_element(By.CSS_SELECTOR, f'nav button[data-tab="{tab}"]')
-        if button.get_attribute("disabled"):
-            assert "not in this directory" in button.get_attribute("title")
-            continue
+        assert not button.get_attribute("disabled"), tab
         button.click()
         wait_for(browser, f"return window.slipadapt.state.tab === {json.dumps(tab)}")
     time.sleep(0.5)
     assert not severe(browser)
     assert not browser.execute_script("return window.slipadapt.timings.errors")
+    drawn = browser.execute_script("""return ['robustness-plot', 'learners-plot', 'gaits-plot', 'search-table',
+        'sweep-stiffness'].map((id) => (document.getElementById(id).data || []).length)""")
+    assert all(n > 0 for n in drawn), drawn
+    assert browser.find_elements(By.CSS_SELECTOR, "#panel-environment .plot")
     events = [json.loads(e["message"])["message"] for e in browser.get_log("performance")]
     urls = [m["params"]["request"]["url"] for m in events if m["method"] == "Network.requestWillBeSent"]
     assert (explorer_study / EXPLORER).as_uri() in urls
@@ -141,6 +143,37 @@ def test_a_picked_rule_set_shows_its_stored_count(browser, explorer_study):
     best = search.ranking()[0]
     assert browser.find_element(By.ID, "sel-successes").text == str(int(search.successes[best]))
     assert browser.find_element(By.ID, "sel-map-successes").text == str(int(search.successes[best]))
+    assert not severe(browser)
+
+
+def test_the_filter_matches_whole_fields(browser, explorer_study):
+    open_page(browser, explorer_study)
+    box = browser.find_element(By.ID, "filter-angle")
+    box.send_keys("Increase, Fixed, Fixed")
+    shown = [r for r in _rows(browser, "table-angle") if r.is_displayed()]
+    assert len(shown) == 100
+    assert all([td.text for td in r.find_elements(By.TAG_NAME, "td")[1:4]] == ["Increase", "Fixed", "Fixed"]
+               for r in shown[:10])
+
+
+def test_a_clicked_cell_of_the_search_table_shows_that_pair(browser, explorer_study):
+    search = load_search(explorer_study / SEARCH_DIR)
+    open_page(browser, explorer_study)
+    browser.find_element(By.CSS_SELECTOR, 'nav button[data-tab="search"]').click()
+    wait_for(browser, "return (document.getElementById('search-table').data || []).length > 0")
+    rules = [str(r) for r in load_sweep(explorer_study / SWEEP_DIRS["angle"]).rules]
+    for position in (int(search.ranking()[0]), int(search.ranking()[-1])):
+        pair = int(search.pair[position])
+        n = len(browser.execute_script("return window.slipadapt.timings.maps"))
+        # a cell of the 800 × 800 table is under a pixel wide, too small to hit with the mouse unzoomed:
+        # the test hands Plotly's click event the cell, as Plotly does after a click on it
+        browser.execute_script("document.getElementById('search-table').emit('plotly_click', "
+                               "{points: [{x: arguments[0] % 800, y: Math.floor(arguments[0] / 800)}]})", pair)
+        wait_for(browser, f"return window.slipadapt.timings.maps.length > {n}")
+        title = browser.find_element(By.ID, "sel-title").text
+        assert f"[{rules[pair // 800]}] + [{rules[pair % 800]}]" in title
+        assert browser.find_element(By.ID, "sel-successes").text == str(int(search.successes[position]))
+        assert browser.find_element(By.ID, "sel-rank").text.startswith(f"{search.rank(position)} of 400")
     assert not severe(browser)
 
 

@@ -589,7 +589,7 @@ def report(out, as_json):
 @click.option("--lifetimes", type=Number(limits.EXPLORER_LIFETIMES), default=10, show_default=True,
               help=f"The best rule sets of each sweep whose lifetimes the page holds episode by episode "
                    f"(with the paper's Tables 1-2, Table 3's pairs and the search's 10 best), "
-                   f"{limits.EXPLORER_LIFETIMES}; about 0.2 MB each.")
+                   f"{limits.EXPLORER_LIFETIMES}; each adds up to about 0.3 MB.")
 @click.option("--search-maps", type=Number(limits.EXPLORER_SEARCH_MAPS), default=100, show_default=True,
               help=f"The search's best pairs whose maps the page holds, where the search ran, "
                    f"{limits.EXPLORER_SEARCH_MAPS}.")

@@ -48,8 +48,8 @@ SEARCH_MAPS = 100
 """Default number of the search's best pairs whose maps the page holds."""
 SEARCH_LIFETIMES = 10
 """Of those, how many hold every episode of every lifetime."""
-BATCH = 10
-"""Learners per kernel call when recording episode logs (10 × 1600 starts × 100 episodes of logs ≈ 64 MB)."""
+LOG_BYTES = 64e6
+"""Memory for the episode logs of one kernel call (10 learners × 1600 starts × 100 episodes ≈ 64 MB)."""
 
 
 class Disagreement(SlipadaptError):
@@ -66,9 +66,11 @@ def _logs(pairs, first, interp) -> list:
     for n, (a, s) in enumerate(pairs):
         kinds.setdefault((a is not None, s is not None), []).append(n)
     zero = np.zeros(5)
+    per_learner = first.alpha0.size * interp.max_episodes * 5 * 8
+    batch = max(1, int(LOG_BYTES // per_learner))
     for (angle, stiffness), members in kinds.items():
-        for i in range(0, len(members), BATCH):
-            chunk = members[i:i + BATCH]
+        for i in range(0, len(members), batch):
+            chunk = members[i:i + batch]
             learner = RulePairs(np.array([pairs[n][0].as_array() if angle else zero for n in chunk]),
                                 np.array([pairs[n][1].as_array() if stiffness else zero for n in chunk]),
                                 angle, stiffness)
@@ -126,19 +128,52 @@ def check_explorable(out: Path) -> None:
         raise InputError(f"{quote_path(out)} {what} `slipadapt reproduce` run (missing: {', '.join(missing)})")
 
 
-def build_payload(out: Path, lifetimes: int = LIFETIMES, search_maps: int = SEARCH_MAPS) -> dict:
+def search_maps(result, first, interp, n: int) -> dict[int, np.ndarray]:
+    """The maps (LifetimeEnd codes per start) of the ``n`` best pairs of the stored search ``result``, best
+    first, run again and checked against the stored success counts and the maps the search keeps."""
+    from ..results.search import pair_rules
+    from ..simulation.engine import RulePairs, run_lifetimes
+
+    order = [int(i) for i in result.ranking()[:n]]
+    pairs = [int(result.pair[i]) for i in order]
+    maps = {}
+    for start in range(0, len(pairs), 100):
+        chunk = pairs[start:start + 100]
+        rules = [pair_rules(p) for p in chunk]
+        learner = RulePairs(np.array([a.as_array() for a, _ in rules]), np.array([s.as_array() for _, s in rules]),
+                            True, True)
+        outcome = run_lifetimes(learner, first, interp)
+        maps.update({p: outcome.end[j] for j, p in enumerate(chunk)})
+    for n_, (i, p) in enumerate(zip(order, pairs)):
+        count = int((maps[p] == int(LifetimeEnd.SUCCESS)).sum())
+        kept = result.top_end[n_] if n_ < result.top_end.shape[0] else None
+        if count != int(result.successes[i]) or (kept is not None and not np.array_equal(kept, maps[p])):
+            a, s = pair_rules(p)
+            raise Disagreement(f"the pair [{a}] + [{s}] run again succeeds from {count} starts, the stored "
+                               f"search from {int(result.successes[i])}; the results were made by other code or "
+                               f"settings: run the search again")
+    return maps
+
+
+def build_payload(out: Path, lifetimes: int = LIFETIMES, search_maps_n: int = SEARCH_MAPS) -> dict:
     """Everything ``explorer.html`` shows, from the results stored in ``out`` (see the module's docstring)."""
+    from ..model.rules import all_rule_sets
     from ..results.baseline import load_baseline
     from ..results.combine import load_combinations
     from ..results.search import load_search, pair_rules, search_state
     from ..results.sweep import load_sweep
-    from ..simulation.engine import FirstEpisodes, RulePairs, run_lifetimes
+    from ..simulation.engine import FirstEpisodes
 
     out = Path(out)
     check_explorable(out)
     base = load_baseline(out / BASELINE_DIR)
     sweeps = {p: load_sweep(out / d) for p, d in SWEEP_DIRS.items()}
     comb = load_combinations(out / COMBINE_DIR)
+    every = [str(r) for r in all_rule_sets()]
+    for p, sweep in sweeps.items():
+        if [str(r) for r in sweep.rules] != every:
+            raise InputError(f"the {p} sweep in {quote_path(out / SWEEP_DIRS[p])} does not hold the 800 rule sets "
+                             "in the order of `slipadapt sweep`; run `slipadapt reproduce` again")
     first_sweep = sweeps["angle"]
     interp, params, grid = first_sweep.interpretation, first_sweep.params, first_sweep.grid
     first = FirstEpisodes.run(grid, params, first_sweep.integrator)
@@ -160,30 +195,14 @@ def build_payload(out: Path, lifetimes: int = LIFETIMES, search_maps: int = SEAR
     search = None
     if search_state(out / SEARCH_DIR)[0] == "finished":
         result = load_search(out / SEARCH_DIR)
-        order = result.ranking()[:search_maps]
-        maps = {}
-        stored_top = {int(result.pair[i]): result.top_end[n] for n, i in enumerate(order[:result.top_end.shape[0]])}
-        pairs = [int(result.pair[i]) for i in order]
-        for start in range(0, len(pairs), 100):
-            chunk = pairs[start:start + 100]
-            rules = [pair_rules(p) for p in chunk]
-            learner = RulePairs(np.array([a.as_array() for a, _ in rules]), np.array([s.as_array() for _, s in rules]),
-                                True, True)
-            outcome = run_lifetimes(learner, first, interp)
-            for j, p in enumerate(chunk):
-                maps[p] = outcome.end[j]
-        for n, i in enumerate(order):
-            p = int(result.pair[i])
-            count = int((maps[p] == int(LifetimeEnd.SUCCESS)).sum())
+        maps = search_maps(result, first, interp, search_maps_n)
+        for n, p in enumerate(maps):
+            if n >= SEARCH_LIFETIMES:
+                break
             a, s = pair_rules(p)
-            if count != int(result.successes[i]) or (p in stored_top and not (stored_top[p] == maps[p]).all()):
-                raise Disagreement(f"the pair [{a}] + [{s}] run again succeeds from {count} starts, the stored "
-                                   f"search from {int(result.successes[i])}; the results were made by other code or "
-                                   f"settings: run the search again")
-            if n < SEARCH_LIFETIMES:
-                key = f"pair/{index[str(a)]}/{index[str(s)]}"
-                if key not in {j[0] for j in jobs}:
-                    jobs.append((key, a, s, maps[p], None))
+            key = f"pair/{index[str(a)]}/{index[str(s)]}"
+            if key not in {j[0] for j in jobs}:
+                jobs.append((key, a, s, maps[p], None))
         search = data.search_block(result, maps, pool)
 
     logs = {}
@@ -235,5 +254,5 @@ def write_explorer(out: Path, lifetimes: int = LIFETIMES, search_maps: int = SEA
     from ..results.store import write_bytes
     from .explorer import render
 
-    page = render(build_payload(Path(out), lifetimes, search_maps))
+    page = render(build_payload(Path(out), lifetimes, search_maps_n=search_maps))
     return write_bytes(Path(out) / EXPLORER, page.encode("utf-8"))

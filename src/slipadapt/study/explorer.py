@@ -30,7 +30,10 @@ def _asset(name: str) -> str:
 
 
 def _inline_script(code: str) -> str:
-    # "</script" inside the code would end the element early; "<\/" is the same text to JavaScript
+    # "</script" inside the code would end the element early; "<\/" is the same text to JavaScript.
+    # "<!--" would switch the HTML parser into a mode where "<script" nests; no rewrite is safe in code.
+    if "<!--" in code:
+        raise ValueError("a script to inline holds '<!--', which HTML parsers treat specially")
     return code.replace("</script", "<\\/script").replace("</SCRIPT", "<\\/SCRIPT")
 
 

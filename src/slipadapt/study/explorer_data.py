@@ -126,10 +126,11 @@ def sweep_block(sweep, paper_table, pool: Pool) -> dict:
     """Figs. 4 and 6: every rule set of one parameter, its success count and its outcome from every start.
 
     ``end`` holds :class:`~slipadapt.model.status.LifetimeEnd` codes (:func:`packed_codes`),
-    ``episodes`` the episodes each lifetime ran and ``final`` the adapted parameter at its end (° for angle
-    rules, N/m for stiffness rules; float32, ample for the page's three decimals, and half the size), all
-    shaped (rule sets, starts); the last two are positions in ``pool``, which the page reads only when a
-    start is clicked. ``paper`` gives the paper's rate (%) of the rule sets its table lists.
+    ``episodes`` the episodes each lifetime ran (uint16: ``--max-episodes`` goes to 10,000) and ``final``
+    the adapted parameter at its end (° for angle rules, N/m for stiffness rules; float32, ample for the
+    page's three decimals, and half the size), all shaped (rule sets, starts); the last two are positions
+    in ``pool``, which the page reads only when a start is clicked. ``paper`` gives the paper's rate (%)
+    of the rule sets its table lists.
     """
     index = {str(r): i for i, r in enumerate(sweep.rules)}
     final = sweep.alpha if sweep.parameter == "angle" else sweep.stiffness
@@ -138,7 +139,7 @@ def sweep_block(sweep, paper_table, pool: Pool) -> dict:
         "rules": [str(r) for r in sweep.rules], "column": [r.column for r in sweep.rules],
         "successes": sweep.successes.astype(int).tolist(), "rank": sweep.positions().astype(int).tolist(),
         "paper": {str(index[str(r)]): v for r, v in paper_table if str(r) in index},
-        "end": packed_codes(sweep.end), "episodes": pool.add(packed(sweep.episodes, "uint8")),
+        "end": packed_codes(sweep.end), "episodes": pool.add(packed(sweep.episodes, "uint16")),
         "final": pool.add(packed(final, "float32")),
     }
 
@@ -183,6 +184,7 @@ def search_block(search, maps: dict[int, np.ndarray], pool: Pool) -> dict:
         a, s = pair_rules(p)
         best.append(dict(pair_row("search", a, s, end, rank=search.rank(position[p])), pair=p))
     return {"pairs": int(search.pair.size), "completed": int(search.completed), "n_rules": N_RULES,
+            "not_searched": NOT_SEARCHED,
             "table": pool.add(packed(table.reshape(N_RULES, N_RULES), "uint16")), "best": best,
             "integrator": search.integrator}
 
@@ -199,7 +201,7 @@ def lifetime_block(episodes: np.ndarray, log: np.ndarray, pool: Pool) -> dict:
     """
     episodes = np.asarray(episodes, np.int64)
     rows = np.concatenate([log[s, :n] for s, n in enumerate(episodes)]) if episodes.sum() else np.zeros((0, 5))
-    return {"episodes": pool.add(packed(episodes, "uint8")), "alpha": pool.add(packed(rows[:, 0], "float64")),
+    return {"episodes": pool.add(packed(episodes, "uint16")), "alpha": pool.add(packed(rows[:, 0], "float64")),
             "stiffness": pool.add(packed(rows[:, 1], "float64")),
             "distance": pool.add(packed(rows[:, 2], "float64")),
             "stable": pool.add(packed(rows[:, 4] == 1.0, "uint8"))}

@@ -10,8 +10,10 @@ Sweeps resume where an interrupted run stopped.
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 
+from ..errors import SlipadaptWarning
 from ..experiments.combine import combine_from_sweeps
 from ..experiments.landscape import fig5
 from ..experiments.sweep import run_sweep
@@ -146,9 +148,15 @@ def _reproduce(out_dir: Path, interp: Interpretation, params: SLIPParams, grid: 
         from .dynamics import dynamics as run_dynamics
 
         timed("dynamics", lambda: run_dynamics(out_dir / DYNAMICS_DIR, grid, params, progress=progress))
-    from .explore import write_explorer
+    from .explore import Disagreement, write_explorer
 
-    timed("explorer", lambda: write_explorer(out_dir))
+    def explorer():
+        try:
+            write_explorer(out_dir)
+        except Disagreement as e:  # a bug, but no reason to withhold the report of the results just stored
+            warnings.warn(f"explorer.html was not written: {e}", SlipadaptWarning, stacklevel=2)
+
+    timed("explorer", explorer)
     write_json(out_dir / TIMINGS, timings)
     timed("report", lambda: write_report(out_dir))
     write_json(out_dir / TIMINGS, timings)

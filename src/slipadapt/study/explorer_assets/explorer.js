@@ -128,8 +128,9 @@
       title: label + ": [" + row.angle_rule + "] + [" + row.stiffness_rule + "]",
       angleRule: row.angle_rule, stiffnessRule: row.stiffness_rule, successes: row.successes,
       rank: row.rank ? row.rank + " of " + P.search.pairs + " searched pairs"
-                     : "angle rank " + row.angle_rank + ", stiffness rank " + row.stiffness_rank
-                       + " (" + (row.source === "ours" ? "our" : "the paper's") + " top 5)",
+            : row.angle_rank ? "angle rank " + row.angle_rank + ", stiffness rank " + row.stiffness_rank
+                               + " (" + (row.source === "ours" ? "our" : "the paper's") + " top 5)"
+            : "– (not searched)",
       paper: row.paper_rate !== null && row.paper_rate !== undefined ? fmt(row.paper_rate, 2) + "%"
              : (row.source === "paper" ? "not among Table 3's five" : "–"),
       end: row.end ? async () => codes(row.end) : null,
@@ -189,13 +190,16 @@
     const map = $("map");
     if (!L.end) {
       mapEnd = null;
+      $("sel-map-successes").textContent = "–";
       await Plotly.react(map, [background(true)], Object.assign({}, mapAxes, {
         title: {text: "map not stored for this pair (only the best " + ((P.search && P.search.best.length) || 0)
                       + " pairs' maps are held)", font: {size: 13}}}), CONFIG);
       $("map-note").textContent = "Run `slipadapt success --angle-rule \"" + L.angleRule + "\" --stiffness-rule \""
         + L.stiffnessRule + "\"` for this pair's map.";
     } else {
-      mapEnd = await L.end();
+      const end = await L.end();
+      if (state.learner !== L) return;  // another choice came in meanwhile; it draws its own map
+      mapEnd = end;
       mark("inflated");
       let n = 0;
       for (let s = 0; s < NS; s++) if (mapEnd[s] === 0) n++;
@@ -207,6 +211,7 @@
       $("map-note").textContent = "Click a start to see its lifetime.";
     }
     await frames();
+    if (state.learner !== L) return;
     timings.maps.push(performance.now() - t0);
     if (state.start !== undefined && state.start !== null) await showStart(state.start);
   }
@@ -217,7 +222,7 @@
     if (L.angleRule) parts.push("--angle-rule \"" + L.angleRule + "\"");
     if (L.stiffnessRule) parts.push("--stiffness-rule \"" + L.stiffnessRule + "\"");
     for (let i = 0; i < P.commands.lifetime.length; i += 2) parts.push(P.commands.lifetime[i] + " " + P.commands.lifetime[i + 1]);
-    return parts.join(" ") + (P.commands.environment ? "   (with this directory's ground, wear and load options)" : "");
+    return parts.join(" ");
   }
   // the shortest text that reads back as the same double, as Python's repr writes it
   const repr = (v) => { const t = String(v); return /[.e]/.test(t) ? t : t + ".0"; };
@@ -246,12 +251,14 @@
     $("life-command").textContent = command(L, s);
     const end = mapEnd ? mapEnd[s] : null;
     const life = await lifeOf(L, s);
+    if (state.learner !== L || state.start !== s) return;  // a later click won
     api.current = life === null ? null : Object.assign({start: s, alpha0: a, stiffness0: k, end: END[end]}, life);
     const head = "Start α = " + fmt(a, 3) + "°, k = " + fmt(k, 1) + " N/m";
     if (life === null) {
       let text = head + (end === null ? "" : ": " + END_TEXT[end]);
       if (L.stored) {
         const st = await L.stored(s);
+        if (state.learner !== L || state.start !== s) return;
         text += " after " + st.episodes + (st.episodes === 1 ? " episode" : " episodes") + "; final " + L.finalName + " = "
           + (L.finalName === "α" ? fmt(st.final, 3) + "°" : fmt(st.final, 1) + " N/m") + ".";
       }
@@ -262,11 +269,14 @@
       $("life-plots").hidden = true;
       $("life-table").replaceChildren();
     } else {
-      $("life-summary").textContent = head + ": " + END_TEXT[end] + " after " + life.episodes + " episode"
+      $("life-summary").textContent = head + ": " + (end === null ? "" : END_TEXT[end] + " ") + "after "
+        + life.episodes + " episode"
         + (life.episodes === 1 ? "" : "s") + ".";
-      $("life-note").textContent = "";
+      $("life-note").textContent = P.commands.environment ? "The command needs this directory's ground, wear and "
+        + "load options too." : "";
       $("life-plots").hidden = false;
       await drawLife(life);
+      if (state.learner !== L || state.start !== s) return;
     }
     await frames();
     timings.lifetimes.push(performance.now() - t0);
@@ -371,7 +381,7 @@
     const rowOf = Array.from(body.children);
     let sortKey = null, ascending = true;
     const sortBy = (c) => {
-      ascending = c === sortKey ? !ascending : c === 0;
+      ascending = c === sortKey ? !ascending : c === 0 || typeof keys[c](0) === "string";
       sortKey = c;
       const idx = Array.from({length: n}, (_, i) => i);
       const key = keys[c];
@@ -388,13 +398,15 @@
       th.addEventListener("click", () => sortBy(c));
       return th;
     });
-    const filter = el("input", {type: "search", placeholder: "filter, e.g. Increase, Unfixed", id: "filter-" + parameter,
+    const filter = el("input", {type: "search", placeholder: "filter, e.g. Increase, Unfixed, 0.67", id: "filter-" + parameter,
                                 "aria-label": "filter rule sets"});
+    // each comma-separated term must equal one of a rule set's five fields ("Fixed" is not "Unfixed")
+    const fields = sw.rules.map((r) => r.toLowerCase().split(", "));
     filter.addEventListener("input", () => {
       const q = filter.value.toLowerCase().split(",").map((t) => t.trim()).filter(Boolean);
       for (let i = 0; i < n; i++) {
-        const text = sw.rules[i].toLowerCase();
-        rowOf[i].hidden = !q.every((t) => text.includes(t));
+        const f = fields[i].slice();
+        rowOf[i].hidden = !q.every((t) => { const j = f.indexOf(t); if (j < 0) return false; f[j] = null; return true; });
       }
     });
     body.addEventListener("click", (ev) => {
@@ -417,6 +429,9 @@
     await select(sweepLearner(parameter, i), t0);
     await p.drawn;
     await Plotly.restyle(p.plot, {x: [[p.pos[i]]], y: [[p.rate[i]]]}, [3]);
+    for (const [other, q] of Object.entries(panels)) {
+      if (other !== parameter) q.drawn.then(() => Plotly.restyle(q.plot, {x: [[]], y: [[]]}, [3]));
+    }
   }
 
   /* ---- pairs: Table 3 / Fig. 7 and the search ---- */
@@ -452,7 +467,7 @@
     const table = await pooled(S.table), N = S.n_rules, z = [];
     for (let r = 0; r < N; r++) {
       const row = new Array(N);
-      for (let c = 0; c < N; c++) { const v = table[r * N + c]; row[c] = v === 65535 ? null : 100 * v / NS; }
+      for (let c = 0; c < N; c++) { const v = table[r * N + c]; row[c] = v === S.not_searched ? null : 100 * v / NS; }
       z.push(row);
     }
     const plot = $("search-table");
@@ -461,13 +476,20 @@
       {xaxis: {title: {text: "stiffness rule set"}}, yaxis: {title: {text: "angle rule set"}},
        margin: {l: 60, r: 10, t: 10, b: 44}, height: 520}, CONFIG);
     const best = new Map(S.best.map((row) => [row.pair, row]));
+    const rankOf = (count) => { let above = 0; for (const v of table) if (v !== S.not_searched && v > count) above++;
+                                return above + 1; };
+    // rows: angle rule set, columns: stiffness rule set, pair p = 800 · angle index + stiffness index
     plot.on("plotly_click", (ev) => {
-      const pt = ev.points[0], p = pt.y * N + pt.x;
-      const count = table[p];
-      const row = best.get(p) || {source: "search", angle_rule: P.sweeps.angle.rules[pt.y],
-        stiffness_rule: P.sweeps.stiffness.rules[pt.x], successes: count === 65535 ? null : count, rank: null,
-        angle_rank: null, stiffness_rank: null, paper_rate: null, end: null};
-      select(pairLearner(row, count === 65535 ? "Pair not searched" : "Searched pair"), performance.now());
+      const pt = ev.points[0], p = pt.y * N + pt.x, count = table[p];
+      const angle = P.sweeps.angle.rules[pt.y], stiffness = P.sweeps.stiffness.rules[pt.x];
+      const searched = count !== S.not_searched;
+      const table3 = P.combine.find((r) => r.angle_rule === angle && r.stiffness_rule === stiffness);
+      const row = Object.assign({source: "search", angle_rule: angle, stiffness_rule: stiffness,
+        successes: searched ? count : null, angle_rank: null, stiffness_rank: null, paper_rate: null, end: null},
+        table3 || {}, best.get(p) || {});
+      row.rank = searched ? rankOf(count) : null;
+      select(pairLearner(row, searched ? "Searched pair" : table3 ? "Table 3 pair, not in the search"
+                                                     : "Pair not searched"), performance.now());
     });
     const rows = S.best.map((row, j) => el("tr", {"data-index": String(j)}, el("td", {text: String(row.rank)}),
       el("td", {text: row.angle_rule}), el("td", {text: row.stiffness_rule}), el("td", {text: String(row.successes)}),
@@ -496,7 +518,7 @@
     panel.append(el("p", {class: "lead", text: R.verdict}), el("div", {id: "robustness-plot", class: "plot wide"}),
       simpleTable("table-robustness", ["condition", "integrator", "Δt (s)", "baseline stable", "Fig. 7 pair (%)",
                                        "Spearman ρ angle", "Spearman ρ stiffness"],
-        R.conditions.map((c) => [label(c), c.integrator, String(c.dt), String(c.baseline_stable),
+        R.conditions.map((c) => [label(c), c.integrator, c.dt === null || c.dt === undefined ? "–" : String(c.dt), fmt(c.baseline_stable, 1),
                                  fmt(c.fig7_success_rate, 2), fmt(c.spearman_angle, 3), fmt(c.spearman_stiffness, 3)])));
     return Plotly.newPlot($("robustness-plot"), [{type: "bar", x: R.conditions.map(label),
       y: R.conditions.map((c) => c.fig7_success_rate), name: "Fig. 7 pair", marker: {color: "#4477aa"}}],
@@ -531,7 +553,7 @@
     const rows = Lr.rows.concat(Lr.paper);
     panel.append(el("p", {class: "lead", text: "Issue 9's campaign (" + Lr.seeds + " seed(s), " + Lr.budget
       + " candidates each): the best candidate of each run on its training starts and on held-out starts. Goal "
-      + Lr.goal + "% held out" + (Lr.goal_met_by.length ? ", met by " + Lr.goal_met_by.join(", ") : ", not met") + "."}),
+      + Lr.goal + "% held out" + ((Lr.goal_met_by || []).length ? ", met by " + Lr.goal_met_by.join(", ") : ", not met") + "."}),
       el("div", {id: "learners-plot", class: "plot wide"}),
       simpleTable("table-learners", ["family", "method", "training (%)", "held out, Euler (%)", "held out, exact (%)",
                                      "candidate"],
