@@ -12,6 +12,9 @@ once into a temporary directory, or read from ``$SLIPADAPT_BENCH_STUDY`` if that
   time stamp to two animation frames after Plotly has drawn the new map; ``CLICKS`` rows, median and worst.
 * **A lifetime:** the same for a real click on a start of the map (not a target of the issue; reported).
 
+The benchmark fails if the size, the median time to interactive or the median time to a new map misses
+its target.
+
 Run: ``pytest benchmarks/test_bench_explorer.py --benchmark-only -p no:cacheprovider -o addopts="" -s``.
 """
 
@@ -112,3 +115,6 @@ def test_explorer_size_load_and_clicks(benchmark, study):
           f"{len(maps)} (target {TARGET_MAP_MS:.0f} ms)"
           f"\nlifetime after a click: median {statistics.median(lifetimes):.0f} ms, worst {max(lifetimes):.0f} ms "
           f"of {len(lifetimes)}")
+    assert size_mb < TARGET_MB
+    assert statistics.median(ready) < TARGET_READY_S
+    assert statistics.median(maps) < TARGET_MAP_MS
