@@ -195,7 +195,7 @@
         title: {text: "map not stored for this pair (only the best " + ((P.search && P.search.best.length) || 0)
                       + " pairs' maps are held)", font: {size: 13}}}), CONFIG);
       $("map-note").textContent = "Run `slipadapt success --angle-rule \"" + L.angleRule + "\" --stiffness-rule \""
-        + L.stiffnessRule + "\"` for this pair's map.";
+        + L.stiffnessRule + "\"" + options() + " --out DIR` for this pair's map.";
     } else {
       const end = await L.end();
       if (state.learner !== L) return;  // another choice came in meanwhile; it draws its own map
@@ -221,9 +221,10 @@
     const parts = ["slipadapt lifetime --alpha " + repr(a) + " --stiffness " + repr(k)];
     if (L.angleRule) parts.push("--angle-rule \"" + L.angleRule + "\"");
     if (L.stiffnessRule) parts.push("--stiffness-rule \"" + L.stiffnessRule + "\"");
-    for (let i = 0; i < P.commands.lifetime.length; i += 2) parts.push(P.commands.lifetime[i] + " " + P.commands.lifetime[i + 1]);
-    return parts.join(" ");
+    return parts.join(" ") + options();
   }
+  // the options that give a command the stored settings (explorer_data.lifetime_options)
+  const options = () => P.commands.lifetime.map((v) => " " + v).join("");
   // the shortest text that reads back as the same double, as Python's repr writes it
   const repr = (v) => { const t = String(v); return /[.e]/.test(t) ? t : t + ".0"; };
 
