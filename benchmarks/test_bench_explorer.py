@@ -30,7 +30,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from test_explorer_browser import CHROMIUM, DRIVER, FLAGS, _click_start, open_page, wait_for  # noqa: E402
+from test_explorer_browser import CHROMIUM, DRIVER, _click_start, open_page, start_chromium, wait_for  # noqa: E402
 
 from slipadapt.results.study_dir import EXPLORER  # noqa: E402
 
@@ -56,17 +56,9 @@ def study():
 
 
 def _driver():
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
     if not (Path(CHROMIUM).exists() and Path(DRIVER).exists()):
         pytest.skip("no Chromium here: apt-get install chromium chromium-driver")
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    profile = tempfile.mkdtemp(prefix="slipadapt-chromium-")
-    for flag in (*FLAGS, f"--user-data-dir={profile}"):
-        options.add_argument(flag)
-    return webdriver.Chrome(service=Service(DRIVER), options=options), profile
+    return start_chromium()
 
 
 def test_explorer_size_load_and_clicks(benchmark, study):

@@ -39,19 +39,26 @@ READY_S = 60.0
 """How long a test waits for the page (the speed target itself is a benchmark, benchmarks/test_bench_explorer.py)."""
 
 
+def start_chromium(logs: bool = False):
+    """Headless Chromium with a fresh profile: (driver, profile directory to remove after ``quit``).
+    ``logs`` records the console and the network events."""
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    profile = tempfile.mkdtemp(prefix="slipadapt-chromium-")
+    for flag in (*FLAGS, f"--user-data-dir={profile}"):
+        options.add_argument(flag)
+    if logs:
+        options.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})
+    return webdriver.Chrome(service=Service(DRIVER), options=options), profile
+
+
 @pytest.fixture(scope="module")
 def browser():
     if not (Path(CHROMIUM).exists() and Path(DRIVER).exists()):
         if os.environ.get("CI"):
             pytest.fail("CI must install Debian's chromium and chromium-driver (see .ci/run)")
         pytest.skip("no Chromium here: apt-get install chromium chromium-driver")
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    profile = tempfile.mkdtemp(prefix="slipadapt-chromium-")
-    for flag in (*FLAGS, f"--user-data-dir={profile}"):
-        options.add_argument(flag)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})
-    driver = webdriver.Chrome(service=Service(DRIVER), options=options)
+    driver, profile = start_chromium(logs=True)
     yield driver
     driver.quit()
     shutil.rmtree(profile, ignore_errors=True)
