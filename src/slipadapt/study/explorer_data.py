@@ -146,13 +146,12 @@ def sweep_block(sweep, paper_table, pool: Pool) -> dict:
 
 def pair_row(source: str, angle_rule, stiffness_rule, end: np.ndarray, *, rank: int | None = None,
              angle_rank: int | None = None, stiffness_rank: int | None = None,
-             paper_rate: float | None = None, successes: int | None = None) -> dict:
-    """One (angle rule set, stiffness rule set) pair: its stored success count and, where known, its map."""
-    count = int((end == int(LifetimeEnd.SUCCESS)).sum()) if end is not None else successes
-    row = {"source": source, "angle_rule": str(angle_rule), "stiffness_rule": str(stiffness_rule),
-           "successes": count, "rank": rank, "angle_rank": angle_rank, "stiffness_rank": stiffness_rank,
-           "paper_rate": paper_rate, "end": None if end is None else packed_codes(end)}
-    return row
+             paper_rate: float | None = None) -> dict:
+    """One (angle rule set, stiffness rule set) pair with its map (LifetimeEnd codes per start) and the
+    success count taken from it."""
+    return {"source": source, "angle_rule": str(angle_rule), "stiffness_rule": str(stiffness_rule),
+            "successes": int((end == int(LifetimeEnd.SUCCESS)).sum()), "rank": rank, "angle_rank": angle_rank,
+            "stiffness_rank": stiffness_rank, "paper_rate": paper_rate, "end": packed_codes(end)}
 
 
 def combine_block(comb) -> list[dict]:

@@ -43,14 +43,10 @@
   function inflate(block) {
     if (!inflated.has(block)) {
       inflated.set(block, (async () => {
-        const t0 = performance.now();
         const bin = atob(block.data), bytes = new Uint8Array(bin.length);
         for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
-        const t1 = performance.now();
         const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
-        const out = new TYPES[block.dtype](await new Response(stream).arrayBuffer());
-        (timings.inflate = timings.inflate || []).push([bytes.length, t1 - t0, performance.now() - t1]);
-        return out;
+        return new TYPES[block.dtype](await new Response(stream).arrayBuffer());
       })());
     }
     return inflated.get(block);
@@ -436,6 +432,16 @@
   }
 
   /* ---- pairs: Table 3 / Fig. 7 and the search ---- */
+  // a click on a row of a table of pairs marks it chosen and hands its index and time stamp to pick
+  function onRowClick(body, pick) {
+    body.addEventListener("click", (ev) => {
+      const tr = ev.target.closest("tr");
+      if (!tr) return;
+      for (const c of document.querySelectorAll("tr.chosen")) c.classList.remove("chosen");
+      tr.classList.add("chosen");
+      pick(Number(tr.dataset.index), ev.timeStamp);
+    });
+  }
   function pairsPanel() {
     const panel = $("panel-pairs");
     panel.append(el("p", {class: "lead", text: "Table 3 and Fig. 7: every pair of a top-5 angle rule set with a top-5 "
@@ -446,14 +452,10 @@
       el("td", {text: fmt(100 * row.successes / NS, 2)}),
       el("td", {text: row.paper_rate === null ? "" : fmt(row.paper_rate, 2)})));
     const body = el("tbody", {}, ...rows);
-    body.addEventListener("click", (ev) => {
-      const tr = ev.target.closest("tr");
-      if (!tr) return;
-      for (const c of document.querySelectorAll("tr.chosen")) c.classList.remove("chosen");
-      tr.classList.add("chosen");
-      const row = P.combine[Number(tr.dataset.index)];
+    onRowClick(body, (j, t0) => {
+      const row = P.combine[j];
       select(pairLearner(row, "Pair (" + (row.source === "ours" ? "our" : "the paper's") + " ranks " + row.angle_rank
-                         + " × " + row.stiffness_rank + ")"), ev.timeStamp);
+                         + " × " + row.stiffness_rank + ")"), t0);
     });
     panel.append(el("div", {class: "scroll"}, el("table", {id: "table-pairs", class: "rules"},
       el("thead", {}, el("tr", {}, ...["source", "angle rank", "stiffness rank", "angle rule set", "stiffness rule set",
@@ -496,13 +498,7 @@
       el("td", {text: row.angle_rule}), el("td", {text: row.stiffness_rule}), el("td", {text: String(row.successes)}),
       el("td", {text: fmt(100 * row.successes / NS, 2)})));
     const body = el("tbody", {}, ...rows);
-    body.addEventListener("click", (ev) => {
-      const tr = ev.target.closest("tr");
-      if (!tr) return;
-      for (const c of document.querySelectorAll("tr.chosen")) c.classList.remove("chosen");
-      tr.classList.add("chosen");
-      select(pairLearner(S.best[Number(tr.dataset.index)], "Searched pair"), ev.timeStamp);
-    });
+    onRowClick(body, (j, t0) => select(pairLearner(S.best[j], "Searched pair"), t0));
     panel.append(el("div", {class: "scroll"}, el("table", {id: "table-search", class: "rules"},
       el("thead", {}, el("tr", {}, ...["rank", "angle rule set", "stiffness rule set", "successes", "rate (%)"]
         .map((h) => el("th", {text: h})))), body)));
