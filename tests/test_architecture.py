@@ -14,6 +14,7 @@ PACKAGE = Path(slipadapt.__file__).resolve().parent
 ROOT = PACKAGE.parents[1]
 
 BELOW = {
+    "_version": set(),
     "errors": set(),
     "model": {"errors"},
     "kernels": {"model", "errors"},
@@ -62,9 +63,9 @@ MODULES = sorted(p for p in PACKAGE.rglob("*.py") if p.name not in ("__main__.py
 @pytest.mark.parametrize("path", MODULES, ids=lambda p: p.relative_to(PACKAGE).as_posix())
 def test_imports_run_downward_only(path):
     own = layer(path)
-    allowed = BELOW[own] | {own}
+    allowed = BELOW[own] | {own, "_version"}  # the version is a constant every layer may read
     if path.relative_to(PACKAGE).as_posix() in READERS:
-        allowed = {"results", "model", "errors", "study"}
+        allowed = {"results", "model", "errors", "study", "_version"}
     for line, target in imported_layers(path):
         assert target in allowed, f"{path.relative_to(PACKAGE)}:{line} imports from {target}"
 

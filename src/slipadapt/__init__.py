@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import importlib
 
+from ._version import __version__
+
 _EXPORTS: dict[str, str] = {
     # errors
     "SlipadaptError": "errors", "InputError": "errors",
@@ -67,7 +69,7 @@ _EXPORTS: dict[str, str] = {
     "plot_convergence": "study.figures", "plot_held_out": "study.figures",
 }
 
-__all__ = sorted(_EXPORTS)
+__all__ = ["__version__", *sorted(_EXPORTS)]
 
 
 def __getattr__(name: str):

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import click
 
+from .._version import __version__
 from ..errors import InputError, SlipadaptError, quote
 from ..experiments.distributed import check_scheduler_address
 from ..model import limits, presets
@@ -83,7 +84,7 @@ class Commands(click.Group):
 
 
 @click.group(cls=Commands, context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(package_name="slipadapt")
+@click.version_option(version=__version__, prog_name="slipadapt")
 def cli() -> None:
     """slipadapt: a SLIP model that adapts attack angle and stiffness by trial and error."""
 

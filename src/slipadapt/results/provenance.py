@@ -4,15 +4,13 @@ from __future__ import annotations
 
 import datetime as _dt
 import platform
-from importlib import metadata as _md
+
+from .._version import __version__
 
 
 def package_version() -> str:
-    """Installed version of slipadapt ("unknown" when run from a bare checkout)."""
-    try:
-        return _md.version("slipadapt")
-    except _md.PackageNotFoundError:
-        return "unknown"
+    """The version of slipadapt that is running (:data:`slipadapt.__version__`)."""
+    return __version__
 
 
 def provenance(**parts) -> dict:
