@@ -25,6 +25,7 @@ from ..model.families import FAMILIES
 from ..model.integrators import EULER, EXACT
 from ..model.presets import PRESETS, paper_values, preset
 from ..model.startset import HELD_OUT, StartSet
+from ..results.provenance import provenance
 from ..results.store import make_dir, read_json, write_json
 from .evaluate import score
 from .optimize import METHODS, Settings, optimize
@@ -140,7 +141,7 @@ def run_learners(out: Path, families=tuple(FAMILIES), methods=METHODS, seeds: in
                "paper": paper_rows, "goal": GOAL,
                "goal_met_by": sorted(f for f, v in held.items() if v >= GOAL),
                "best_held_out_both": max(held.values()) if held else None,
-               "seconds": time.perf_counter() - t0}
+               "seconds": time.perf_counter() - t0, "metadata": provenance()}
     write_json(out / RESULT, summary)
     return summary
 

@@ -6,17 +6,20 @@ kernel or reruns a simulation.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
 
+from ..errors import SlipadaptWarning, quote_path
 from ..model import paper
 from ..model.integrators import EULER
 from ..model.interpretation import PAPER_LITERAL
 from ..results.baseline import load_baseline
-from ..results.calibration import load_calibration
+from ..results.calibration import CALIBRATE_FILE, load_calibration
 from ..results.combine import load_combinations
-from ..results.fig5 import load_fig5
+from ..results.fig5 import FIG5_FILE, load_fig5
+from ..results.provenance import package_version
 from ..results.robustness import SUMMARY as ROBUSTNESS_SUMMARY
 from ..results.robustness import load_robustness
 from ..results.search import N_PAIRS, load_search, search_state
@@ -96,8 +99,31 @@ def _figures(out: Path, base, sweeps, comb, f5) -> dict[str, str]:
     return paths
 
 
+def version_notice(out: Path, made: list[tuple[str, dict | None]]) -> list:
+    """A warning, as a :class:`SlipadaptWarning` and as a paragraph for the report, if any result in ``made``
+    ((name, metadata) pairs of the results the report read) was made by another version of slipadapt than
+    this one (a result that records none counts as ``unknown``); ``[]`` if all match."""
+    running = package_version()
+    by: dict[str, list[str]] = {}
+    for name, meta in made:
+        by.setdefault(str((meta or {}).get("slipadapt_version") or "unknown"), []).append(name)
+    others = sorted((v, names) for v, names in by.items() if v != running)
+    if not others:
+        return []
+    found = " and ".join(
+        ("an unknown version" if v == "unknown" else f"slipadapt {v}")
+        + f" ({'all of them' if len(names) == len(made) else ', '.join(names)})" for v, names in others)
+    text = (f"results in {quote_path(out)} were made by {found}, this is slipadapt {running}: numbers may differ "
+            "from what this version computes; run `slipadapt reproduce` again to remake them")
+    warnings.warn(text, SlipadaptWarning, stacklevel=3)
+    return [Paragraph(f"Warning: {text}.")]
+
+
 def build_report(out_dir: Path) -> list:
-    """The report's blocks, from the results stored under ``out_dir``."""
+    """The report's blocks, from the results stored under ``out_dir``.
+
+    Warns (:func:`version_notice`) if any of them was made by another version of slipadapt.
+    """
     out = Path(out_dir)
     base = load_baseline(out / BASELINE_DIR)
     sweeps = {p: load_sweep(out / d) for p, d in SWEEP_DIRS.items()}
@@ -105,6 +131,10 @@ def build_report(out_dir: Path) -> list:
     f5 = load_fig5(out / FIG5_DIR)
     timings = read_json(out / TIMINGS) if (out / TIMINGS).exists() else {}
     calibration = load_calibration(out / CALIBRATE_DIR)
+    made = [(BASELINE_DIR, base.metadata), *((SWEEP_DIRS[p], sw.metadata) for p, sw in sweeps.items()),
+            (COMBINE_DIR, comb.metadata), (FIG5_DIR, read_json(out / FIG5_DIR / FIG5_FILE).get("metadata"))]
+    if calibration:
+        made.append((CALIBRATE_DIR, read_json(out / CALIBRATE_DIR / CALIBRATE_FILE).get("metadata")))
     figs = _figures(out, base, sweeps, comb, f5)
     interp = sweeps["angle"].interpretation
     meta = base.metadata
@@ -221,10 +251,10 @@ def build_report(out_dir: Path) -> list:
           Image(figs["fig7_combined_paper"], f"Fig. 7 (ours) for the paper's pair: {fig7.success_rate:.2f}%."),
           Image(figs["fig7_combined_ours"], f"Fig. 7 for our best pair: {our_best.success_rate:.2f}%.")]
 
-    b += _search_section(out, sweeps, base, comb, interp)
-    b += _robustness_section(out)
-    b += learners_section(out)
-    b += dynamics_section(out)
+    b += _search_section(out, sweeps, base, comb, interp, made)
+    b += _robustness_section(out, made)
+    b += learners_section(out, made)
+    b += dynamics_section(out, made)
 
     if calibration:
         b += [Heading("Calibration: which reading reproduces the paper?"),
@@ -236,15 +266,17 @@ def build_report(out_dir: Path) -> list:
                     tuple((s["label"], f"{s['errors']['all']:.2f}", f"{s['errors']['table1']:.2f}",
                            f"{s['errors']['table2']:.2f}", f"{s['errors']['table3']:.2f}",
                            "yes" if s["zigzag_right"] else "no") for s in calibration))]
-    b += _factorial_section(out)
+    b += _factorial_section(out, made)
     if timings:
         b += [Heading("How long each part took"),
               Table(("part", "seconds"), tuple((k, f"{v:.1f}") for k, v in timings.items()))]
+    b[1:1] = version_notice(out, made)
     return b
 
 
-def _robustness_section(out: Path) -> list:
-    """Beyond the paper: the robustness study, if ``out/robustness`` holds one (``reproduce --robustness``)."""
+def _robustness_section(out: Path, made: list | None = None) -> list:
+    """Beyond the paper: the robustness study, if ``out/robustness`` holds one (``reproduce --robustness``);
+    its (name, metadata) is added to ``made``."""
     where = out / ROBUSTNESS_DIR
     b = [Heading("Beyond the paper: do the conclusions survive other integrators, noise and readings?")]
     if not (where / ROBUSTNESS_SUMMARY).exists():
@@ -253,6 +285,8 @@ def _robustness_section(out: Path) -> list:
                               "Fig. 7 and Table 3 under Euler at 0.5 and 0.1 ms, in continuous time, with noisy "
                               "start states and with noisy measurements of D (docs/robustness.md).")]
     study = load_robustness(where)
+    if made is not None:
+        made.append((ROBUSTNESS_DIR, study.get("metadata")))
     b.append(Paragraph("Verdict. " + study["verdict"]["text"]))
     rows = []
     for c in study["conditions"]:
@@ -312,13 +346,16 @@ def _robustness_section(out: Path) -> list:
     return b
 
 
-def _factorial_section(out: Path) -> list:
-    """The full factorial of readings, if ``out/calibrate`` holds one (``calibrate --factorial``)."""
-    from ..results.calibration import load_factorial
+def _factorial_section(out: Path, made: list | None = None) -> list:
+    """The full factorial of readings, if ``out/calibrate`` holds one (``calibrate --factorial``); its
+    (name, metadata) is added to ``made``."""
+    from ..results.calibration import FACTORIAL_FILE, load_factorial
 
     result = load_factorial(out / CALIBRATE_DIR)
     if result is None:
         return []
+    if made is not None:
+        made.append((f"{CALIBRATE_DIR}/{FACTORIAL_FILE}", result.get("metadata")))
     small = result["claims_text"]["small"]
     texts = small | result["claims_text"]["sweep"]
     best, default = result["best"], result["default"]
@@ -352,8 +389,9 @@ def _factorial_section(out: Path) -> list:
     return b
 
 
-def _search_section(out: Path, sweeps, base, comb, interp) -> list:
-    """Beyond §3.4: the combined search over all 640,000 pairs, if ``out/search-combined`` holds one."""
+def _search_section(out: Path, sweeps, base, comb, interp, made: list | None = None) -> list:
+    """Beyond §3.4: the combined search over all 640,000 pairs, if ``out/search-combined`` holds one; its
+    (name, metadata) is added to ``made`` if it is shown."""
     where = out / SEARCH_DIR
     b = [Heading("Beyond the paper: every angle rule set × every stiffness rule set")]
     state, done, total = search_state(where)
@@ -371,6 +409,8 @@ def _search_section(out: Path, sweeps, base, comb, interp) -> list:
             or search.params != base.params.to_dict() or search.integrator != base.integrator):
         return b + [Paragraph(f"{where} holds a search made with another interpretation, grid, integrator or "
                               "model constants than this study; it is not shown.")]
+    if made is not None:
+        made.append((SEARCH_DIR, search.metadata))
     full = search.pair.size == N_PAIRS
     scope = "all 640,000 pairs" if full else f"a uniform random sample of {search.pair.size:,} of the 640,000 pairs"
     where_ = "the whole search" if full else "the sample"
@@ -617,8 +657,9 @@ def learner_blocks(summary: dict, prefix: str = "") -> list:
     return b
 
 
-def learners_section(out: Path) -> list:
-    """The learner campaign, if ``out/learners`` holds one (``reproduce --optimize``)."""
+def learners_section(out: Path, made: list | None = None) -> list:
+    """The learner campaign, if ``out/learners`` holds one (``reproduce --optimize``); its (name, metadata)
+    is added to ``made``."""
     path = out / LEARNERS_DIR / "learners.json"
     if not path.is_file():
         return [Heading("Beyond the paper: better learners, judged on starts they never saw"),
@@ -627,4 +668,7 @@ def learners_section(out: Path) -> list:
                           f"{out / LEARNERS_DIR}` for the full one, then `slipadapt report --out {out}`): rule "
                           "families optimised on the grid and judged, with the paper's learners, on 5521 starts "
                           "none of them saw (docs/learners.md).")]
-    return learner_blocks(read_json(path), f"{LEARNERS_DIR}/")
+    summary = read_json(path)
+    if made is not None:
+        made.append((LEARNERS_DIR, summary.get("metadata")))
+    return learner_blocks(summary, f"{LEARNERS_DIR}/")

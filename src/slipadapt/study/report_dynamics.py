@@ -108,16 +108,20 @@ def viability_blocks(summaries: list[tuple[str, dict]]) -> list:
     return b
 
 
-def dynamics_section(out: Path) -> list:
-    """The "Dynamics" section, if ``out/dynamics`` holds one (``reproduce --dynamics``)."""
+def dynamics_section(out: Path, made: list | None = None) -> list:
+    """The "Dynamics" section, if ``out/dynamics`` holds one (``reproduce --dynamics``); the (name, metadata)
+    of each result it reads is added to ``made``."""
     where = Path(out) / DYNAMICS_DIR
     if not (where / "gaits.json").is_file():
         return [Heading("Beyond the paper: why the J has its shape (apex return maps, periodic gaits, viability)"),
                 Paragraph(f"Not run. `slipadapt reproduce --dynamics` (or `slipadapt gaits --out {where}`, then "
                           f"`slipadapt report --out {out}`) adds the apex return map's periodic gaits over (α, k), "
                           "their overlay on Fig. 3 and viability kernels (docs/dynamics.md).")]
-    b = gait_blocks(read_json(where / "gaits.json"), f"{DYNAMICS_DIR}/")
+    record = read_json(where / "gaits.json")
+    b = gait_blocks(record, f"{DYNAMICS_DIR}/")
     found = [(f"{DYNAMICS_DIR}/{p.parent.name}", read_json(p))
              for p in sorted(where.glob("viability-k*/viability.json"))]
     found.sort(key=lambda item: item[1]["stiffness"])
+    if made is not None:
+        made.extend([(DYNAMICS_DIR, record.get("provenance")), *((d, s.get("metadata")) for d, s in found)])
     return b + viability_blocks(found)
