@@ -140,6 +140,9 @@ COMMANDS = {
 HEAVY = {"calibrate"}
 """Commands whose valid runs take a minute (calibrate has no grid options): the default run always
 gives them one invalid value; the slow run does not."""
+AT_LENGTH = {"reproduce": 50}
+"""Examples of the slow run for commands that get fewer than 150: each valid `reproduce` is a whole small
+study, and its options are those of `sweep` and `search combined`, which get 150 each."""
 
 
 @st.composite
@@ -208,7 +211,7 @@ def test_hostile_command_lines(command):
 @pytest.mark.slow
 @pytest.mark.parametrize("command", sorted(COMMANDS))
 def test_hostile_command_lines_at_length(command):
-    @(settings(SLOW, max_examples=4) if command in HEAVY else SLOW)
+    @settings(SLOW, max_examples=4 if command in HEAVY else AT_LENGTH.get(command, SLOW.max_examples))
     @given(argv=command_lines(command))
     def fuzz(argv):
         check(argv)
