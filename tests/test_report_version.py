@@ -73,7 +73,7 @@ def test_old_results_give_one_warning_line_and_a_notice(study):
     [line] = warning_lines(r.stderr)
     assert "slipadapt 0.1.0 (baseline, sweep-angle)" in line
     assert "an unknown version (dynamics)" in line
-    assert f"this is slipadapt {running}" in line and "run `slipadapt reproduce` again" in line
+    assert f"not by this slipadapt {running}" in line and "into a new --out" in line
     md = (study / "report.md").read_text().splitlines()
     assert md[0].startswith("# Reproduction report") and md[2].startswith(NOTICE)
     assert md[2] == f"Warning: {line.removeprefix('slipadapt: warning: ')}."
@@ -85,7 +85,7 @@ def test_a_report_run_by_another_version_warns_once(study, monkeypatch, capsys):
     monkeypatch.setattr("slipadapt.study.report.package_version", lambda: "9.9.9")
     err = run_main(["report", "--out", str(study)], capsys)
     [line] = warning_lines(err)
-    assert f"made by slipadapt {made_by} (all of them), this is slipadapt 9.9.9" in line
+    assert f"made by slipadapt {made_by} (all of them), not by this slipadapt 9.9.9" in line
     md = (study / "report.md").read_text()
     assert md.count(NOTICE) == 1 and f"made by slipadapt {made_by} (all of them)" in md.split("\n## ")[0]
 

@@ -49,6 +49,7 @@ from ..model.integrators import DEFAULT_INTEGRATOR, check_integrator
 from ..model.interpretation import Interpretation
 from ..model.params import SLIPParams
 from ..model.startset import StartSet
+from ..results.provenance import provenance
 from ..results.store import make_dir, write_json
 from ..results.trials import TrialStore, distributions, quiet_optuna
 from .evaluate import Scores, score, score_part
@@ -304,7 +305,7 @@ def optimize(settings: Settings, budget: int, out: Path, workers: int | None = N
         if progress is not None:
             progress(len(candidates), budget, max(values))
     result = OptimizeResult(settings, candidates, np.array(values), evaluated, time.perf_counter() - t0, scoring)
-    write_json(out / RESULT, result.summary())
+    write_json(out / RESULT, dict(result.summary(), metadata=provenance()))
     return result
 
 

@@ -111,12 +111,19 @@ def version_notice(out: Path, made: list[tuple[str, dict | None]]) -> list:
     if not others:
         return []
     found = " and ".join(
-        ("an unknown version" if v == "unknown" else f"slipadapt {v}")
-        + f" ({'all of them' if len(names) == len(made) else ', '.join(names)})" for v, names in others)
-    text = (f"results in {quote_path(out)} were made by {found}, this is slipadapt {running}: numbers may differ "
-            "from what this version computes; run `slipadapt reproduce` again to remake them")
+        ("an unknown version" if v == "unknown" else f"slipadapt {v}") + f" ({_names(names, len(made))})"
+        for v, names in others)
+    text = (f"results in {quote_path(out)} were made by {found}, not by this slipadapt {running}; remake them "
+            "with `slipadapt reproduce` into a new --out (into this one it resumes them)")
     warnings.warn(text, SlipadaptWarning, stacklevel=3)
     return [Paragraph(f"Warning: {text}.")]
+
+
+def _names(names: list[str], total: int) -> str:
+    """The results a version made, for one line: at most three named."""
+    if len(names) == total:
+        return "all of them"
+    return ", ".join(names) if len(names) <= 3 else f"{', '.join(names[:3])} and {len(names) - 3} more"
 
 
 def build_report(out_dir: Path) -> list:
