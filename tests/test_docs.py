@@ -35,9 +35,14 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-PAGES = [ROOT / "README.md", *sorted(p for p in DOCS.rglob("*.md") if "_build" not in p.parts
+PAGES = [ROOT / "README.md", ROOT / "CHANGELOG.md", *sorted(p for p in DOCS.rglob("*.md") if "_build" not in p.parts
                                      and "generated" not in p.parts)]
-PARSE_ONLY = "<!-- docs-test: parse-only"
+PARSE_ONLY = "<!-- docs-test: parse-only: "
+KINDS = {"python", "console", "bash", "sh", "text", "", "bibtex", "json", "toml", "{toctree}", "{include}",
+         "{eval-rst}"}
+"""The kinds of fenced block the pages may hold; any other kind fails, rather than go unread."""
+RST = (".. plot::\n", ".. autosummary::", ".. py:data::")
+"""What an ``{eval-rst}`` block may hold: a figure drawn by its code, or the API reference's tables."""
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 ELAPSED = re.compile(r"\bin \d+(\.\d+)? s\b")
 
@@ -53,23 +58,31 @@ class Block:
 
 
 def blocks(page: Path) -> list[Block]:
-    """The fenced blocks of ``page`` in order (a fence closes on the same number of backticks)."""
+    """The fenced blocks of ``page`` in order, indented ones (in a list) dedented.
+
+    A fence is three or more backticks or tildes; it closes on the same fence at the same indent.
+    """
     lines = page.read_text(encoding="utf-8").split("\n")
     out, i = [], 0
     while i < len(lines):
-        m = re.match(r"^(`{3,})\s*(\S*)", lines[i])
+        m = re.match(r"^( *)(`{3,}|~{3,})\s*(\S*)", lines[i])
         if m:
-            fence, info = m.group(1), m.group(2)
-            end = next(j for j in range(i + 1, len(lines)) if lines[j].rstrip() == fence)
-            before = next((lines[j] for j in range(i - 1, -1, -1) if lines[j].strip()), "")
-            out.append(Block(info, i + 1, "\n".join(lines[i + 1:end]), before.startswith(PARSE_ONLY)))
+            indent, fence, info = m.groups()
+            end = next(j for j in range(i + 1, len(lines)) if lines[j].rstrip() == indent + fence)
+            before = next((lines[j] for j in range(i - 1, -1, -1) if lines[j].strip()), "").strip()
+            marked = before.startswith(PARSE_ONLY) and len(before) > len(PARSE_ONLY) + len(" -->")
+            text = textwrap.dedent("\n".join(lines[i + 1:end]))
+            out.append(Block(info, i + 1, text, marked))
             i = end
         i += 1
     return out
 
 
 def python_code(block: Block) -> str:
-    """The code of a ``python`` block, or of a ``.. plot::`` directive in an ``{eval-rst}`` block."""
+    """The code of a ``python`` block, or of a ``.. plot::`` directive in an ``{eval-rst}`` block.
+
+    A plot directive must hold its code: one that names a script file would run nothing here.
+    """
     if block.info != "{eval-rst}":
         return block.text
     lines = block.text.split("\n")[1:]
@@ -102,6 +115,8 @@ def shell_commands(block: Block) -> list[tuple[list[str], str | None]]:
             words = shlex.split(part, comments=True)
             if words and words[0] == "slipadapt":
                 found.append((words[1:], want))
+            elif words and block.info == "console":
+                raise AssertionError(f"a console example runs {words[0]!r}: only slipadapt commands are run here")
     return found
 
 
@@ -156,19 +171,19 @@ def run_python(code: str, name: str, line: int, globs: dict) -> None:
         exec(compile("\n" * line + code, name, "exec"), globs)
 
 
-@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
-def test_every_example_of_the_page_runs(page, tmp_path, monkeypatch, capsys):
+def run_page(page: Path, name: str, capsys) -> None:
+    """Run every block of ``page`` in the current directory, in one namespace."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    shutil.copytree(ROOT / "examples", tmp_path / "examples")
-    monkeypatch.chdir(tmp_path)
     globs = {"__name__": "__docs__"}
-    name = page.relative_to(ROOT).as_posix()
     try:
         for block in blocks(page):
+            where = f"{name}:{block.line}"
+            assert block.info in KINDS, f"{where}: a block of kind {block.info!r} would not be run"
+            assert block.info != "{eval-rst}" or block.text.startswith(RST), f"{where}: an {{eval-rst}} not run"
             if is_python(block):
                 if block.parse_only:
                     compile(python_code(block), name, "exec")
@@ -184,6 +199,45 @@ def test_every_example_of_the_page_runs(page, tmp_path, monkeypatch, capsys):
                             check_output(argv, want, got)
     finally:
         plt.close("all")
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_example_of_the_page_runs(page, tmp_path, monkeypatch, capsys):
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    monkeypatch.chdir(tmp_path)
+    run_page(page, page.relative_to(ROOT).as_posix(), capsys)
+
+
+@pytest.mark.parametrize("text", [
+    "```pycon\n>>> 1 + 1\n3\n```\n",
+    "```{eval-rst}\n.. plot:: figure.py\n```\n",
+    "```{eval-rst}\n.. code-block:: python\n\n   1 / 0\n```\n",
+    "```console\n$ python examples/first_study.py\n```\n",
+    "- a list\n\n  ~~~python\n  1 / 0\n  ~~~\n",
+    PARSE_ONLY.rstrip(": ") + " -->\n```python\n1 / 0\n```\n",
+], ids=["unknown-kind", "plot-of-a-file", "other-rst", "not-slipadapt", "indented-tilde-fence", "no-reason"])
+def test_an_example_that_would_go_unrun_fails(text, tmp_path, monkeypatch, capsys):
+    page = tmp_path / "page.md"
+    page.write_text("# A page\n\n" + text)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises((AssertionError, ZeroDivisionError)):
+        run_page(page, "page.md", capsys)
+
+
+def test_docstring_examples_run():
+    """Examples in the package's docstrings (the API reference shows them) run as doctests."""
+    import importlib
+    import pkgutil
+
+    import slipadapt
+
+    finder, runner = doctest.DocTestFinder(exclude_empty=True), doctest.DocTestRunner(optionflags=FLAGS)
+    names = [m.name for m in pkgutil.walk_packages(slipadapt.__path__, "slipadapt.") if not m.name.endswith("__main__")]
+    assert len(names) > 80
+    for name in names:
+        for test in finder.find(importlib.import_module(name)):
+            runner.run(test)
+    assert runner.failures == 0
 
 
 def test_the_runner_reads_every_kind_of_block(tmp_path):
