@@ -17,8 +17,8 @@ def test_readme_has_exactly_two_setup_commands():
     assert len(readme_commands()) == 2
 
 
-def test_ci_runs_the_readme_test_command():
-    test_command = readme_commands()[1]
-    assert "pytest" in test_command
+def test_ci_runs_the_readme_commands_in_order():
+    main_job, test_command = readme_commands()
+    assert "slipadapt reproduce" in main_job and "pytest" in test_command
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
-    assert test_command in ci
+    assert main_job in ci and test_command in ci and ci.index(main_job) < ci.index(test_command)
