@@ -73,6 +73,9 @@ def test_animate_a_lifetime_from_the_command_line(tmp_path):
     (["--out", "OUT.avi"], ".gif or .mp4"),
     (["--out", "OUT.gif", "--fps", "0"], "--fps"),
     (["--out", "OUT.gif", "--fps", "-3"], "--fps"),
+    # found by the slow fuzz: a GIF's frame lasts at most 655.35 s, and ffmpeg wrote a broken MP4 below 0.01 fps
+    (["--out", "OUT.gif", "--fps", "1e-6"], "--fps"),
+    (["--out", "OUT.mp4", "--fps", "0.009"], "--fps"),
     (["--out", "OUT.gif", "--playback-speed", "0"], "--playback-speed"),
     (["--out", "OUT.gif", "--angle-rule", "Increase, Unfixed, Fixed, 0.67, 0.23", "--wear", "0.01"],
      "one ground for every episode"),

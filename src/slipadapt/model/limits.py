@@ -372,7 +372,8 @@ ORBIT_STRIDES = Range("max_strides", 1, 100_000, "", "strides an orbit of the re
 
 # ---------------------------------------------------------------- animations (issue 16)
 
-FPS = Range("--fps", 0.0, 120.0, "frames/s", "frames per second of the video", lo_open=True)
+FPS = Range("--fps", 0.01, 120.0, "frames/s", "frames per second of the video; below 0.01 a GIF cannot hold a "
+            "frame's duration (at most 655.35 s) and ffmpeg's MP4 muxer fails")
 EXPLORER_LIFETIMES = Range("--lifetimes", 0, 100, "", "best rule sets per sweep held episode by episode; each adds "
                            "up to about 0.3 MB to the page", integer=True)
 EXPLORER_SEARCH_MAPS = Range("--search-maps", 0, 1000, "", "the search's best pairs whose maps the page holds; each "

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..model import limits
 from ..model.status import PHASE_STANCE
 
 MAX_VIDEO_SECONDS = 60.0
@@ -78,12 +79,12 @@ class FrameInfo:
 
 
 def check_output(path: Path, fps: float) -> Path:
-    """Refuse an output file of another type than :data:`FORMATS` or a frame rate ≤ 0, before any work."""
+    """Refuse an output file of another type than :data:`FORMATS` or a frame rate outside
+    :data:`~slipadapt.model.limits.FPS`, before any work."""
     path = Path(path)
     if path.suffix.lower() not in FORMATS:
         raise InputError(f"--out must end in .gif or .mp4, got {path.name[-40:]!r}")
-    if not (fps > 0 and math.isfinite(fps)):
-        raise InputError(f"--fps must be positive, got {fps!r}")
+    limits.FPS.check(fps)
     return path
 
 
